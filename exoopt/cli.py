@@ -1,0 +1,41 @@
+"""Command line: ``exoopt run CONFIG [--out DIR] [--resume]`` and ``exoopt check CONFIG``.
+
+Exit status: 0 all cases ok; 1 some cases failed (recorded in the tables);
+2 invalid configuration (nothing was run or written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .study.config import ConfigError, load_study
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="exoopt", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="validate and run a study")
+    run.add_argument("config")
+    run.add_argument("--out", default="results", help="results root; the study writes <out>/<study>/")
+    run.add_argument("--resume", action="store_true", help="keep cases finished for this same config")
+    run.add_argument("--quiet", action="store_true")
+    check = sub.add_parser("check", help="validate a study without running it")
+    check.add_argument("config")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "check":
+            _, cases = load_study(args.config)
+            print(f"{args.config}: ok, {len(cases)} cases")
+            return 0
+        from .study.runner import run_study
+
+        failed = run_study(args.config, args.out, resume=args.resume, quiet=args.quiet)
+        return 1 if failed else 0
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,67 @@
+"""From a gait study case to the joint load a drive must supply."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..anthropometry import Segment, Subject
+from ..dynamics.gait import swing_leg_tree, two_leg_torques, two_leg_tree
+from ..dynamics.numeric import inverse_dynamics_samples
+from ..motion.fourier import seed_gait
+from .config import Study
+
+
+@dataclass(frozen=True)
+class JointLoad:
+    """One joint's motion and required torque over a cycle.
+
+    ``t`` (N,) [s]; ``phi``, ``qd``, ``qdd`` (N,) [rad, rad/s, rad/s^2];
+    ``tau_joint`` (N,) [N m], the torque the drive applies to the limb,
+    flexion positive; ``period`` [s].
+    """
+
+    t: np.ndarray
+    phi: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau_joint: np.ndarray
+    period: float
+
+
+def leg_segments(study: Study) -> tuple[Segment, Segment, Segment]:
+    """Thigh, shank (with foot lumped at the ankle) and HAT, with the exoskeleton parts added."""
+    s = study.subject
+    subject = Subject(s.height, s.mass, s.sex, s.lengths)
+    thigh, shank, foot = subject.segment("thigh"), subject.segment("shank"), subject.segment("foot")
+    # foot lumped at the ankle, the shank's distal end, with its own inertia
+    shank = shank.with_added_mass(foot.mass, shank.length, foot.inertia)
+    parts = {"thigh": thigh, "shank": shank}
+    for a in study.exoskeleton:
+        if a.segment == "foot":
+            parts["shank"] = parts["shank"].with_added_mass(a.mass, parts["shank"].length + a.position, a.inertia)
+        else:
+            parts[a.segment] = parts[a.segment].with_added_mass(a.mass, a.position, a.inertia)
+    return parts["thigh"], parts["shank"], subject.hat()
+
+
+def gait_load(study: Study) -> JointLoad:
+    """The studied joint (right leg) over one cycle of the seed 001 gait at the case's speed."""
+    task = study.task
+    motion = seed_gait(task.speed, task.n_samples)
+    thigh, shank, hat = leg_segments(study)
+    j = 0 if task.joint == "hip" else 1
+    if task.model == "swing_leg":
+        leg = motion.select(("hip_r", "knee_r"))
+        tau = inverse_dynamics_samples(swing_leg_tree(thigh, shank), leg.q, leg.qd, leg.qdd)[:, j]
+    else:
+        n = len(motion.t)
+        base = np.zeros((n, 3))  # treadmill frame: pelvis fixed, HAT upright
+        q, qd, qdd = (np.hstack([base, a]) for a in (motion.q, motion.qd, motion.qdd))
+        res = two_leg_torques(two_leg_tree(hat, thigh, shank), motion.t, q, qd, qdd,
+                              motion.period, shank.length)
+        tau = res.tau[f"{task.joint}_r"]
+    name = f"{task.joint}_r"
+    phi, qd, qdd = motion.column(name)
+    return JointLoad(motion.t, np.asarray(phi), np.asarray(qd), np.asarray(qdd), tau, motion.period)

@@ -1,0 +1,62 @@
+"""Results folder: per-case files written atomically, tables assembled at the end.
+
+Layout of ``results/<study>/``::
+
+    cases/<case_id>.json      one finished case (summary row + Pareto rows), atomic
+    profiles/<case_id>.csv    time series of the case
+    cases.csv                 one row per case (assembled)
+    pareto.csv, .parquet      all Pareto points of all cases (assembled)
+    manifest.json             resolved config, hashes, versions, times, counts
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that readers see the old file or the whole new one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_case(out: Path, case_id: str, record: dict, profile: pd.DataFrame | None) -> None:
+    """Store one finished case: the profile first, then the JSON record that marks it done."""
+    if profile is not None:
+        atomic_write_text(out / "profiles" / f"{case_id}.csv", profile.to_csv(index=False))
+    atomic_write_text(out / "cases" / f"{case_id}.json", json.dumps(record, indent=1, default=float))
+
+
+def finished_cases(out: Path, config_hash: str) -> dict[str, dict]:
+    """Records of cases already finished for this exact configuration (for --resume)."""
+    done = {}
+    for p in sorted((out / "cases").glob("*.json")):
+        rec = json.loads(p.read_text())
+        if rec.get("config_hash") == config_hash:
+            done[p.stem] = rec
+    return done
+
+
+def assemble(out: Path, records: list[dict]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Write ``cases.csv`` and ``pareto.csv``/``.parquet`` from the case records."""
+    cases = pd.DataFrame([r["summary"] for r in records])
+    rows = [row for r in records for row in r.get("pareto", [])]
+    pareto = pd.DataFrame(rows)
+    atomic_write_text(out / "cases.csv", cases.to_csv(index=False))
+    atomic_write_text(out / "pareto.csv", pareto.to_csv(index=False))
+    pareto.to_parquet(out / "pareto.parquet", index=False)
+    return cases, pareto

@@ -219,3 +219,17 @@ def test_invalid_trees_are_rejected():
     tree = PlanarTree((Body("a", -1, 1.0),))
     with pytest.raises(ValueError, match=r"shape \(N, 1\)"):
         inverse_dynamics_samples(tree, np.zeros((3, 2)), np.zeros((3, 2)), np.zeros((3, 2)))
+
+
+def test_blocked_numeric_path_equals_one_pass_with_per_sample_forces():
+    """Samples are processed in blocks; per-sample force arrays must be cut alike."""
+    from exoopt.dynamics import numeric
+    from exoopt.dynamics.tree import inverse_dynamics, stack
+
+    rng = np.random.default_rng(11)
+    tree = random_tree(rng, n=4)
+    n = 2 * numeric.BLOCK + 123
+    q, qd, qdd = random_states(rng, tree.n_dof, n)
+    f = [PointForce(2, (0.1, -0.3), rng.normal(size=n), rng.normal(size=n), rng.normal(size=n))]
+    one_pass = stack(inverse_dynamics(tree, columns(q), columns(qd), columns(qdd), f).tau, n)
+    np.testing.assert_array_equal(inverse_dynamics_samples(tree, q, qd, qdd, f), one_pass)

@@ -73,6 +73,14 @@ class Body:
     axis_sign: float = 1.0
 
     def __post_init__(self) -> None:
+        # plain floats: the recursion skips products with exact model zeros and ones
+        for name in ("mass", "inertia", "axis_sign"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        for name in ("com", "offset"):
+            v = tuple(float(x) for x in getattr(self, name))
+            if len(v) != 2:
+                raise ValueError(f"body {self.name!r}: {name} must be (x, y), got {v}")
+            object.__setattr__(self, name, v)
         if self.joint not in JOINT_TYPES:
             raise ValueError(f"body {self.name!r}: joint must be one of {JOINT_TYPES}, got {self.joint!r}")
         if self.mass < 0 or self.inertia < 0:
@@ -152,11 +160,6 @@ def _ops(*values):
     return np
 
 
-def _cross(ax, ay, bx, by):
-    """z component of the 2-D cross product a x b."""
-    return ax * by - ay * bx
-
-
 @dataclass
 class Kinematics:
     """World-frame kinematics of every body (lists indexed like the bodies).
@@ -164,9 +167,9 @@ class Kinematics:
     Each entry is a scalar, an array (N,) or a CasADi expression.
     ``theta``/``omega``/``alpha``: absolute angle [rad], angular velocity
     [rad/s] and acceleration [rad/s^2]; ``o*``: joint origin position [m];
-    ``c*``: COM position [m]; ``v*``/``a*``: their velocities and
+    ``c*``: COM position [m]; ``vc*``/``ac*``: COM velocities and
     accelerations (accelerations include the fictitious +g upward when
-    ``with_gravity`` was set).
+    ``gravity`` was given); ``cos``/``sin``: of ``theta``.
     """
 
     theta: list
@@ -180,9 +183,49 @@ class Kinematics:
     vcy: list
     acx: list
     acy: list
+    cos: list
+    sin: list
 
 
-def kinematics(tree: PlanarTree, q, qd, qdd, gravity: float = 0.0) -> Kinematics:
+def _mul(a, b):
+    """a * b, skipping the work where a model constant makes it trivial."""
+    if isinstance(a, float):
+        if a == 0.0:
+            return 0.0
+        if a == 1.0:
+            return b
+        if a == -1.0:
+            return -b
+    if isinstance(b, float):
+        if b == 0.0:
+            return 0.0
+        if b == 1.0:
+            return a
+    return a * b
+
+
+def _add(a, b):
+    if isinstance(a, float) and a == 0.0:
+        return b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    return a + b
+
+
+def _sub(a, b):
+    if isinstance(b, float) and b == 0.0:
+        return a
+    if isinstance(a, float) and a == 0.0:
+        return -b
+    return a - b
+
+
+def _rot(c, s, x: float, y: float):
+    """World-frame components of the body-frame vector (x, y): R(theta) (x, y)."""
+    return _sub(_mul(c, x), _mul(s, y)), _add(_mul(s, x), _mul(c, y))
+
+
+def kinematics(tree: PlanarTree, q, qd, qdd, gravity: float = 0.0, velocities: bool = True) -> Kinematics:
     """Outward recursion: positions, velocities and accelerations of all bodies.
 
     Parameters
@@ -194,6 +237,9 @@ def kinematics(tree: PlanarTree, q, qd, qdd, gravity: float = 0.0) -> Kinematics
     gravity : float
         Upward acceleration added to the world origin [m/s^2] (the standard
         RNEA trick: it turns into the weight of every body).
+    velocities : bool
+        Also compute the COM velocities (``vcx``, ``vcy``; None otherwise).
+        Inverse dynamics does not need them.
 
     Returns
     -------
@@ -201,50 +247,48 @@ def kinematics(tree: PlanarTree, q, qd, qdd, gravity: float = 0.0) -> Kinematics
     """
     ops = _ops(*q, *qd, *qdd)
     n = tree.n_dof
-    th, om, al = [None] * n, [None] * n, [None] * n
+    th, om, al, cos_, sin_ = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     ox, oy, vx, vy, ax, ay = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     cx, cy, vcx, vcy, acx, acy = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     for i, b in enumerate(tree.bodies):
         if b.parent < 0:
-            pth, pom, pal = 0.0, 0.0, 0.0
-            pox, poy, pvx, pvy, pax, pay = 0.0, 0.0, 0.0, 0.0, 0.0, gravity
+            pth, pom, pal, c, s = 0.0, 0.0, 0.0, 1.0, 0.0
+            pox, poy, pvx, pvy, pax, pay = 0.0, 0.0, 0.0, 0.0, 0.0, float(gravity)
         else:
             p = b.parent
-            pth, pom, pal = th[p], om[p], al[p]
+            pth, pom, pal, c, s = th[p], om[p], al[p], cos_[p], sin_[p]
             pox, poy, pvx, pvy, pax, pay = ox[p], oy[p], vx[p], vy[p], ax[p], ay[p]
-        c, s = ops.cos(pth), ops.sin(pth)
         # joint origin relative to the parent origin, world frame
-        rx = c * b.offset[0] - s * b.offset[1]
-        ry = s * b.offset[0] + c * b.offset[1]
+        rx, ry = _rot(c, s, *b.offset)
+        vsx = vsy = asx = asy = 0.0
         if b.joint == "revolute":
-            th[i] = pth + b.axis_sign * q[i]
-            om[i] = pom + b.axis_sign * qd[i]
-            al[i] = pal + b.axis_sign * qdd[i]
-            slide_x = slide_y = 0.0
-            vsx = vsy = asx = asy = 0.0
+            th[i] = _add(pth, _mul(b.axis_sign, q[i]))
+            om[i] = _add(pom, _mul(b.axis_sign, qd[i]))
+            al[i] = _add(pal, _mul(b.axis_sign, qdd[i]))
+            cos_[i], sin_[i] = ops.cos(th[i]), ops.sin(th[i])
         else:
-            th[i], om[i], al[i] = pth, pom, pal
-            ux, uy = (c, s) if b.joint == "prismatic_x" else (-s, c)
-            slide_x, slide_y = ux * q[i], uy * q[i]
-            rx, ry = rx + slide_x, ry + slide_y
+            th[i], om[i], al[i], cos_[i], sin_[i] = pth, pom, pal, c, s
+            ux, uy = (c, s) if b.joint == "prismatic_x" else (_mul(-1.0, s), c)
+            rx, ry = _add(rx, _mul(ux, q[i])), _add(ry, _mul(uy, q[i]))
             # relative velocity/acceleration of the slider and its Coriolis term
-            vsx, vsy = ux * qd[i], uy * qd[i]
-            asx = ux * qdd[i] - 2.0 * pom * vsy
-            asy = uy * qdd[i] + 2.0 * pom * vsx
-        ox[i], oy[i] = pox + rx, poy + ry
-        vx[i] = pvx - pom * ry + vsx
-        vy[i] = pvy + pom * rx + vsy
-        ax[i] = pax - pal * ry - pom * pom * rx + asx
-        ay[i] = pay + pal * rx - pom * pom * ry + asy
-        cb, sb = ops.cos(th[i]), ops.sin(th[i])
-        rhox = cb * b.com[0] - sb * b.com[1]
-        rhoy = sb * b.com[0] + cb * b.com[1]
-        cx[i], cy[i] = ox[i] + rhox, oy[i] + rhoy
-        vcx[i] = vx[i] - om[i] * rhoy
-        vcy[i] = vy[i] + om[i] * rhox
-        acx[i] = ax[i] - al[i] * rhoy - om[i] * om[i] * rhox
-        acy[i] = ay[i] + al[i] * rhox - om[i] * om[i] * rhoy
-    return Kinematics(th, om, al, ox, oy, cx, cy, vcx, vcy, acx, acy)
+            vsx, vsy = _mul(ux, qd[i]), _mul(uy, qd[i])
+            asx = _sub(_mul(ux, qdd[i]), _mul(_mul(2.0, pom), vsy))
+            asy = _add(_mul(uy, qdd[i]), _mul(_mul(2.0, pom), vsx))
+        ox[i], oy[i] = _add(pox, rx), _add(poy, ry)
+        pom2 = _mul(pom, pom)
+        ax[i] = _add(_sub(_sub(pax, _mul(pal, ry)), _mul(pom2, rx)), asx)
+        ay[i] = _add(_sub(_add(pay, _mul(pal, rx)), _mul(pom2, ry)), asy)
+        rhox, rhoy = _rot(cos_[i], sin_[i], *b.com)
+        cx[i], cy[i] = _add(ox[i], rhox), _add(oy[i], rhoy)
+        om2 = _mul(om[i], om[i])
+        acx[i] = _sub(_sub(ax[i], _mul(al[i], rhoy)), _mul(om2, rhox))
+        acy[i] = _sub(_add(ay[i], _mul(al[i], rhox)), _mul(om2, rhoy))
+        if velocities:
+            vx[i] = _add(_sub(pvx, _mul(pom, ry)), vsx)
+            vy[i] = _add(_add(pvy, _mul(pom, rx)), vsy)
+            vcx[i] = _sub(vx[i], _mul(om[i], rhoy))
+            vcy[i] = _add(vy[i], _mul(om[i], rhox))
+    return Kinematics(th, om, al, ox, oy, cx, cy, vcx, vcy, acx, acy, cos_, sin_)
 
 
 @dataclass
@@ -292,40 +336,36 @@ def inverse_dynamics(
     InverseDynamicsResult
     """
     g = tree.gravity if gravity is None else gravity
-    k = kinematics(tree, q, qd, qdd, gravity=g)
+    k = kinematics(tree, q, qd, qdd, gravity=g, velocities=False)
     n = tree.n_dof
-    fx = [b.mass * k.acx[i] for i, b in enumerate(tree.bodies)]
-    fy = [b.mass * k.acy[i] for i, b in enumerate(tree.bodies)]
+    fx = [_mul(b.mass, k.acx[i]) for i, b in enumerate(tree.bodies)]
+    fy = [_mul(b.mass, k.acy[i]) for i, b in enumerate(tree.bodies)]
     # moment about the body's joint origin
-    mo = [
-        b.inertia * k.alpha[i]
-        + _cross(k.cx[i] - k.ox[i], k.cy[i] - k.oy[i], fx[i], fy[i])
-        for i, b in enumerate(tree.bodies)
-    ]
-    ops = _ops(*q, *qd, *qdd)
+    mo = []
+    for i, b in enumerate(tree.bodies):
+        rhox, rhoy = _rot(k.cos[i], k.sin[i], *b.com)
+        mo.append(_add(_mul(b.inertia, k.alpha[i]), _sub(_mul(rhox, fy[i]), _mul(rhoy, fx[i]))))
     for f in forces:
         i = f.body
-        c, s = ops.cos(k.theta[i]), ops.sin(k.theta[i])
-        px = c * f.point[0] - s * f.point[1]
-        py = s * f.point[0] + c * f.point[1]
-        fx[i] = fx[i] - f.fx
-        fy[i] = fy[i] - f.fy
-        mo[i] = mo[i] - _cross(px, py, f.fx, f.fy) - f.moment
+        px, py = _rot(k.cos[i], k.sin[i], *f.point)
+        fx[i] = _sub(fx[i], f.fx)
+        fy[i] = _sub(fy[i], f.fy)
+        mo[i] = _sub(_sub(mo[i], _sub(_mul(px, f.fy), _mul(py, f.fx))), f.moment)
     tau = [None] * n
     for i in range(n - 1, -1, -1):
         b = tree.bodies[i]
         if b.joint == "revolute":
-            tau[i] = b.axis_sign * mo[i]
+            tau[i] = _mul(b.axis_sign, mo[i])
         else:
-            pth = k.theta[b.parent] if b.parent >= 0 else 0.0
-            c, s = ops.cos(pth), ops.sin(pth)
-            ux, uy = (c, s) if b.joint == "prismatic_x" else (-s, c)
-            tau[i] = ux * fx[i] + uy * fy[i]
+            c, s = (k.cos[b.parent], k.sin[b.parent]) if b.parent >= 0 else (1.0, 0.0)
+            ux, uy = (c, s) if b.joint == "prismatic_x" else (_mul(-1.0, s), c)
+            tau[i] = _add(_mul(ux, fx[i]), _mul(uy, fy[i]))
         p = b.parent
         if p >= 0:
-            fx[p] = fx[p] + fx[i]
-            fy[p] = fy[p] + fy[i]
-            mo[p] = mo[p] + mo[i] + _cross(k.ox[i] - k.ox[p], k.oy[i] - k.oy[p], fx[i], fy[i])
+            rx, ry = _sub(k.ox[i], k.ox[p]), _sub(k.oy[i], k.oy[p])
+            fx[p] = _add(fx[p], fx[i])
+            fy[p] = _add(fy[p], fy[i])
+            mo[p] = _add(_add(mo[p], mo[i]), _sub(_mul(rx, fy[i]), _mul(ry, fx[i])))
     return InverseDynamicsResult(tau, fx, fy, mo)
 
 
@@ -360,7 +400,7 @@ def center_of_mass(tree: PlanarTree, q):
     q : sequence of length n_dof (floats, arrays (N,) or CasADi)
     """
     zero = [0.0] * tree.n_dof
-    k = kinematics(tree, q, zero, zero)
+    k = kinematics(tree, q, zero, zero, velocities=False)
     total = sum(b.mass for b in tree.bodies)
     if total <= 0:
         raise ValueError("the tree has no mass")

@@ -374,3 +374,18 @@ def test_speed_margin_hand_case():
         speed_margin(motion, {"a": 0.0})
     with pytest.raises(ValueError, match="unknown joint"):
         speed_margin(motion, {"b": 1.0})
+
+
+def test_quintic_meets_boundary_conditions_and_derivatives_match_fd():
+    from exoopt.motion.quintic import quintic_motion
+
+    m = quintic_motion({"knee": 1.9, "hip": 1.4}, {"knee": 0.0, "hip": 0.28}, duration=1.0, n_samples=2001,
+                       velocities={"knee": (0.0, 0.3)}, accelerations={"hip": (0.5, -0.2)})
+    knee, hip = m.column("knee"), m.column("hip")
+    np.testing.assert_allclose([knee[0][0], knee[0][-1], knee[1][0], knee[1][-1]], [1.9, 0.0, 0.0, 0.3], atol=1e-12)
+    np.testing.assert_allclose([hip[2][0], hip[2][-1]], [0.5, -0.2], atol=1e-11)
+    dt = m.t[1] - m.t[0]
+    # central differences: truncation error ~ dt^2/6 * max|q'''| ~ 1e-7 * O(100)
+    for q, qd, qdd in (knee, hip):
+        np.testing.assert_allclose(np.gradient(q, dt)[1:-1], qd[1:-1], atol=1e-4)
+        np.testing.assert_allclose(np.gradient(qd, dt)[1:-1], qdd[1:-1], atol=1e-4)

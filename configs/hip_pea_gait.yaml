@@ -24,20 +24,20 @@ task:
   joint: hip
   speed: 0.31
   n_samples: 500
-motor:            # seed 001 Table 2 and Section 3.2: EC90 flat + 50:1 harmonic drive
-  gear_ratio: 50
-  torque_constant: 0.136
-  resistance: 0.29
-  efficiency: 1.0
-  current_limit: 8.0
-  speed_limit: 4.4
-  viscous_friction: 0.0   # seed's 1.6 N m s/rad was a controller-design figure; see README
-spring:
-  mode: free
-  rate_bounds: [0.0, 200.0]
-  max_deflection: 0.7
-objectives: [peak_torque, rms_power, step_energy]
-pareto: {points: 12}
+  motor:            # seed 001 Table 2 and Section 3.2: EC90 flat + 50:1 harmonic drive
+    gear_ratio: 50
+    torque_constant: 0.136
+    resistance: 0.29
+    efficiency: 1.0
+    current_limit: 8.0
+    speed_limit: 4.4
+    viscous_friction: 0.0   # seed's 1.6 N m s/rad was a controller-design figure, not measured
+  spring:
+    mode: free
+    rate_bounds: [0.0, 200.0]
+    max_deflection: 0.7
+  objectives: [peak_torque, rms_power, step_energy]
+  pareto: {points: 12}
 sweep:
   task.speed: [0.19, 0.31, 0.42]
-  spring.mode: [free, catalogue]
+  task.spring.mode: [free, catalogue]

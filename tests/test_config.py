@@ -31,7 +31,7 @@ def test_every_shipped_config_validates():
 def test_sweep_expands_to_the_cartesian_product():
     _, cases = load_study(GAIT)
     assert len(cases) == 6
-    assert {(v["task.speed"], v["spring.mode"]) for v, _ in cases} == {
+    assert {(v["task.speed"], v["task.spring.mode"]) for v, _ in cases} == {
         (s, m) for s in (0.19, 0.31, 0.42) for m in ("free", "catalogue")}
     assert all(c.task.speed == v["task.speed"] for v, c in cases)
 
@@ -39,15 +39,18 @@ def test_sweep_expands_to_the_cartesian_product():
 @pytest.mark.parametrize(
     "mutate, expected",
     [
-        (lambda d: d["motor"].update(gear_raito=50), r"motor.gear_raito: unknown key \(did you mean 'gear_ratio'\?\)"),
+        (lambda d: d["task"]["motor"].update(gear_raito=50), r"task.motor.gear_raito: unknown key \(did you mean 'gear_ratio'\?\)"),
         (lambda d: d["subject"].update(mass=-3), r"subject.mass: Input should be greater than 0"),
         (lambda d: d["subject"].update(height=3.1), r"subject.height: Input should be less than 2.5"),
         (lambda d: d["subject"].pop("sex"), r"subject.sex: Field required"),
-        (lambda d: d["spring"].update(rate_bounds=[50, 10]), r"spring.rate_bounds: .*0 <= min <= max"),
-        (lambda d: d["spring"].update(rate_bounds=[-5, 10]), r"spring.rate_bounds: .*0 <= min <= max"),
+        (lambda d: d["task"]["spring"].update(rate_bounds=[50, 10]), r"task.spring.rate_bounds: .*0 <= min <= max"),
+        (lambda d: d["task"]["spring"].update(rate_bounds=[-5, 10]), r"task.spring.rate_bounds: .*0 <= min <= max"),
         (lambda d: d["task"].update(n_samples="many"), r"task.n_samples: Input should be a valid integer"),
-        (lambda d: d.update(objectives=["peak_torque", "speed"]), r"objectives.1: Input should be"),
+        (lambda d: d["task"].update(objectives=["peak_torque", "speed"]), r"task.objectives.1: Input should be"),
         (lambda d: d["sweep"].update({"task.speed": []}), r"sweep.task.speed must be a non-empty list"),
+        (lambda d: d["task"].update(kind="squatt"), r"task: Input tag 'squatt' found using 'kind' does not match"),
+        (lambda d: d["exoskeleton"][0].update(segmnt="thigh"), r"exoskeleton.0.segmnt: unknown key \(did you mean 'segment'\?\)"),
+        (lambda d: d.update(subjekt=d["subject"]), r"subjekt: unknown key \(did you mean 'subject'\?\)"),
         (lambda d: d["sweep"].update({"subject.mass": [70, -1]}), r"(?s)\[case [^]]*subject.mass=-1[^]]*\].*subject.mass: Input should be greater than 0"),
     ],
 )
@@ -74,7 +77,7 @@ def test_yaml_tags_are_not_constructed(tmp_path):
 
 def test_cli_exits_2_and_writes_nothing_on_a_bad_config(tmp_path, capsys):
     d = base()
-    d["motor"]["curent_limit"] = 8
+    d["task"]["motor"]["curent_limit"] = 8
     p = write(tmp_path, d)
     out = tmp_path / "results"
     assert main(["run", str(p), "--out", str(out)]) == 2

@@ -15,17 +15,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator
 
-OBJECTIVES = ("peak_torque", "rms_torque", "peak_power", "rms_power", "step_energy")
+from .base import Strict
+from .tasks import Task
 
 
 class ConfigError(ValueError):
     """A study configuration that cannot be run; the message names file and field."""
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class SubjectConfig(Strict):
@@ -45,94 +42,65 @@ class Attachment(Strict):
     note: str = ""
 
 
-class GaitTask(Strict):
-    kind: Literal["gait"] = "gait"
-    model: Literal["swing_leg", "two_leg"] = Field(
-        "swing_leg", description="swing_leg: hip pinned, leg moved by the drive all cycle; two_leg: HAT + GRF split")
-    speed: float = Field(description="gait speed [m/s]; seed 001 Table 3 has 0.19, 0.31, 0.42")
-    n_samples: int = Field(500, ge=20, le=100_000, description="samples per gait cycle")
-    joint: Literal["hip", "knee"] = "hip"
-
-
-class MotorConfig(Strict):
-    gear_ratio: float = Field(50.0, gt=0, description="[-]")
-    torque_constant: float = Field(0.136, gt=0, description="[N m/A] = [V s/rad]")
-    resistance: float = Field(0.29, gt=0, description="winding resistance [ohm]")
-    efficiency: float = Field(1.0, gt=0, le=1, description="gear efficiency, applied symmetrically [-]")
-    current_limit: float = Field(8.0, gt=0, description="[A]")
-    speed_limit: float = Field(4.4, gt=0, description="joint speed limit [rad/s]")
-    viscous_friction: float = Field(0.0, ge=0, description="joint-side viscous friction [N m s/rad]")
-    rotor_inertia: float = Field(0.0, ge=0, description="motor-side rotor inertia [kg m^2]")
-
-
-class SpringConfig(Strict):
-    mode: Literal["none", "free", "catalogue"] = Field(
-        "free", description="none: rigid drive; free: optimise rate and balance point; catalogue: seed springs")
-    rate_bounds: tuple[float, float] = Field((0.0, 200.0), description="[N m/rad]")
-    max_deflection: float = Field(0.7, gt=0, description="[rad]")
-    max_torque: float | None = Field(None, gt=0, description="[N m]")
-    catalogue: tuple[float, ...] = Field((10.2, 21.1, 30.8, 67.0), description="rates [N m/rad]")
-
-    @field_validator("rate_bounds")
-    @classmethod
-    def _ordered(cls, v):
-        if v[0] < 0 or v[0] > v[1]:
-            raise ValueError(f"rate_bounds must satisfy 0 <= min <= max, got {list(v)}")
-        return v
-
-
-class ParetoConfig(Strict):
-    points: int = Field(12, ge=2, le=200, description="points per two-objective front")
-
-
 class Study(Strict):
     study: str = Field(pattern=r"^[A-Za-z0-9_.-]+$", description="name; results go to results/<study>/")
     description: str = ""
     subject: SubjectConfig
     exoskeleton: tuple[Attachment, ...] = ()
-    task: GaitTask
-    motor: MotorConfig = MotorConfig()
-    spring: SpringConfig = SpringConfig()
-    objectives: tuple[Literal[OBJECTIVES], ...] = ("peak_torque", "rms_power", "step_energy")  # type: ignore[valid-type]
-    enforce_current_limit: bool = True
-    pareto: ParetoConfig = ParetoConfig()
+    task: Task
+    seed: int = Field(0, description="seed of every random choice (multi-start points)")
     sweep: dict[str, list[Any]] = Field(default_factory=dict, description="dotted field -> list of values")
 
-    @model_validator(mode="after")
-    def _objectives(self):
-        if len(set(self.objectives)) != len(self.objectives) or not self.objectives:
-            raise ValueError("objectives must be a non-empty list without repeats")
-        for key, values in self.sweep.items():
-            if not isinstance(values, list) or not values:
+    @field_validator("sweep")
+    @classmethod
+    def _sweep_lists(cls, v):
+        for key, values in v.items():
+            if not values:
                 raise ValueError(f"sweep.{key} must be a non-empty list")
-        return self
+        return v
 
 
-def _suggest(loc: tuple, root: type[BaseModel]) -> str:
-    """Closest valid key for an unknown one, by walking the model along ``loc``."""
-    model: Any = root
+def _walk(loc: tuple) -> tuple[type[BaseModel] | None, tuple]:
+    """The model that owns the last key of ``loc``, and ``loc`` without union tags."""
+    from .tasks import TASKS
+
+    model: Any = Study
+    shown = []
     for part in loc[:-1]:
-        if isinstance(part, int) or model is None:
+        if isinstance(part, int):
+            shown.append(part)
             continue
-        field = getattr(model, "model_fields", {}).get(part)
+        if model is None:
+            return None, loc
+        if part in TASKS and model is _TASK_UNION:
+            model = TASKS[part][0]
+            continue
+        shown.append(part)
+        field = model.model_fields.get(part)
         if field is None:
-            return ""
+            return None, loc
+        if part == "task" and model is Study:
+            model = _TASK_UNION
+            continue
         ann = field.annotation
         args = getattr(ann, "__args__", ())
         model = next((a for a in (ann, *args) if isinstance(a, type) and issubclass(a, BaseModel)), None)
-    if model is None:
-        return ""
-    close = difflib.get_close_matches(str(loc[-1]), list(model.model_fields), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else f" (valid keys: {', '.join(model.model_fields)})"
+    return (None if model is _TASK_UNION else model), (*shown, loc[-1])
+
+
+_TASK_UNION = object()  # marker: the discriminated task union, resolved by its tag
 
 
 def _format(err: ValidationError, source: str) -> str:
     lines = [f"{source}: invalid study configuration"]
     for e in err.errors():
-        loc = tuple(e["loc"])
+        model, loc = _walk(tuple(e["loc"]))
         where = ".".join(str(p) for p in loc) or "<top level>"
         if e["type"] == "extra_forbidden":
-            lines.append(f"  {where}: unknown key{_suggest(loc, Study)}")
+            keys = list(model.model_fields) if model is not None else []
+            close = difflib.get_close_matches(str(loc[-1]), keys, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else (f" (valid keys: {', '.join(keys)})" if keys else "")
+            lines.append(f"  {where}: unknown key{hint}")
         else:
             lines.append(f"  {where}: {e['msg']} (got {e.get('input')!r})")
     return "\n".join(lines)

@@ -18,13 +18,12 @@ import traceback
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
-from typing import Callable
 
 from .config import Study, load_study
-from .gait_case import run_gait_case
+from .tasks import TASKS
 from .store import assemble, atomic_write_text, finished_cases, write_case
 
-TASKS: dict[str, Callable] = {"gait": run_gait_case}
+
 
 _VERSIONED = ("casadi", "cvxpy", "osqp", "clarabel", "highspy", "numpy", "pandas", "scipy", "pydantic")
 
@@ -84,7 +83,7 @@ def run_study(path: str | Path, out_root: str | Path = "results", resume: bool =
         t0 = time.perf_counter()
         summary = {"case_id": cid, **{k.split(".")[-1]: v for k, v in values.items()}}
         try:
-            result = TASKS[case.task.kind](case)
+            result = TASKS[case.task.kind][1](case)
             summary.update(status="ok", reason="", **result.summary)
             pareto = [{"case_id": cid, **{k.split(".")[-1]: v for k, v in values.items()}, **row}
                       for row in result.pareto]

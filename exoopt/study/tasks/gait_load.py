@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..anthropometry import Segment, Subject
-from ..dynamics.gait import swing_leg_tree, two_leg_torques, two_leg_tree
-from ..dynamics.numeric import inverse_dynamics_samples
-from ..motion.fourier import seed_gait
-from .config import Study
+from ...anthropometry import Segment, Subject
+from ...dynamics.gait import swing_leg_tree, two_leg_torques, two_leg_tree
+from ...dynamics.numeric import inverse_dynamics_samples
+from ...motion.fourier import seed_gait
+from ..config import Study
 
 
 @dataclass(frozen=True)

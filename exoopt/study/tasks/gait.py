@@ -2,11 +2,26 @@
 
 from __future__ import annotations
 
-from typing import Literal
+import itertools
+import math
+from typing import TYPE_CHECKING, Literal
 
+import numpy as np
+import pandas as pd
 from pydantic import Field, field_validator, model_validator
 
-from ..base import Strict
+from ...actuators.geared_motor import GearedMotor
+from ...actuators.parallel_spring import motor_torque
+from ...metrics import quadrature_weights
+from ...optimise import nlp
+from ...optimise import status as st
+from ...optimise.convex import CONVEX_OBJECTIVES, LoadCase, SpringDesign, SpringProblem
+from ...optimise.pareto import design_table, epsilon_front, knee_point, non_dominated
+from ..base import CaseResult, Strict
+from .gait_load import JointLoad, gait_load
+
+if TYPE_CHECKING:
+    from ..config import Study
 
 OBJECTIVES = ("peak_torque", "rms_torque", "peak_power", "rms_power", "step_energy")
 
@@ -62,5 +77,83 @@ class GaitTask(Strict):
         return self
 
 
-def run(study) -> "CaseResult":
-    raise NotImplementedError
+def _solve(problem: SpringProblem, objective: str, rate: float | None = None) -> SpringDesign:
+    """Single-objective optimum: exact convex solve, or Ipopt multi-started from the convex optima."""
+    if objective in CONVEX_OBJECTIVES:
+        return problem.solve(objective, rate=rate)
+    return nlp.solve(problem, objective, rate=rate)
+
+
+def _designs(problem: SpringProblem, task: GaitTask) -> list[tuple[str, SpringDesign]]:
+    """(set, design) pairs: single optima and pairwise fronts (free) or per catalogue spring."""
+    if task.spring.mode == "none":
+        return []
+    if task.spring.mode == "catalogue":
+        return [(f"catalogue {k:g}", _solve(problem, obj, rate=k))
+                for k in task.spring.catalogue for obj in task.objectives]
+    out = [("optimum", _solve(problem, obj)) for obj in task.objectives]
+    for a, b in itertools.combinations(task.objectives, 2):
+        out += [(f"front {a} vs {b}", d) for d in epsilon_front(problem, a, b, task.pareto.points)]
+    return out
+
+
+def run(study: Study) -> CaseResult:
+    """One gait case: the rigid drive, then the spring designs, tabulated.
+
+    Summary columns (one row of ``cases.csv``): ``rigid_<objective>`` (drive
+    without spring), ``best_<objective>`` with ``best_<objective>_rate``
+    [N m/rad] and ``best_<objective>_balance_point`` [rad] and
+    ``reduction_<objective>_pct`` (100 (rigid - best) / rigid), and the knee
+    design of the non-dominated set (``knee_rate``, ``knee_balance_point``).
+    """
+    task = study.task
+    load = gait_load(study)
+    case = LoadCase(load.t, load.phi, load.qd, load.qdd, load.tau_joint,
+                    quadrature_weights(load.t, load.period), name=f"{task.joint} {task.speed} m/s")
+    problem = SpringProblem(case, GearedMotor(**task.motor.model_dump()), k_bounds=task.spring.rate_bounds,
+                            max_deflection=task.spring.max_deflection,
+                            max_spring_torque=task.spring.max_torque,
+                            enforce_current_limit=task.enforce_current_limit)
+    rigid = problem.evaluate(0.0, math.nan)
+    pairs = _designs(problem, task)
+    rigid_row = pd.DataFrame([{"set": "rigid", "objective": "none", "rate": 0.0, "balance_point": math.nan,
+                               **rigid, "status": st.OPTIMAL, "solver": "", "solve_time": 0.0}])
+    table = pd.concat([rigid_row, design_table(problem, [d for _, d in pairs]).assign(
+        set=[name for name, _ in pairs])], ignore_index=True)
+    objectives = list(task.objectives)
+    table["non_dominated"] = non_dominated(table, objectives)
+    table["knee"] = False
+    summary: dict = {"period_s": load.period, "peak_tau_joint": float(np.abs(load.tau_joint).max()),
+                     **{f"rigid_{o}": rigid[o] for o in objectives}}
+    ok = table[table["status"].map(st.is_success)]
+    for o in objectives:
+        best = ok.loc[ok[o].idxmin()]
+        summary.update({f"best_{o}": best[o], f"best_{o}_rate": best["rate"],
+                        f"best_{o}_balance_point": best["balance_point"],
+                        f"reduction_{o}_pct": 100.0 * (rigid[o] - best[o]) / rigid[o]})
+    knee = _knee(table, objectives)
+    if knee is not None:
+        table.loc[knee, "knee"] = True
+        summary.update(knee_rate=table.loc[knee, "rate"], knee_balance_point=table.loc[knee, "balance_point"])
+    spring = problem.spring(summary.get("knee_rate", 0.0), summary.get("knee_balance_point", math.nan))
+    return CaseResult(summary=summary, pareto=table.to_dict("records"), profile=_profile(load, problem, spring))
+
+
+def _knee(table: pd.DataFrame, objectives: list[str]):
+    """Knee of the non-dominated designs, or None where the front is degenerate (one point, flat)."""
+    try:
+        return knee_point(table, objectives)
+    except ValueError:
+        return None
+
+
+def _profile(load: JointLoad, problem: SpringProblem, spring) -> pd.DataFrame:
+    """Time series: joint motion and torque, and the drive rigid and with the knee spring."""
+    motor = problem.motor
+    out = {"t": load.t, "phi": load.phi, "qd": load.qd, "tau_joint": load.tau_joint}
+    for tag, sp in (("rigid", None), ("spring", spring)):
+        tau_m = motor_torque(load.tau_joint, load.phi, sp)
+        i = motor.current(tau_m, load.qd, load.qdd)
+        out.update({f"tau_motor_{tag}": tau_m, f"current_{tag}": i,
+                    f"power_{tag}": motor.electrical_power(i, load.qd)})
+    return pd.DataFrame(out)

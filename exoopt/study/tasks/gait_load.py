@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -10,7 +11,9 @@ from ...anthropometry import Segment, Subject
 from ...dynamics.gait import swing_leg_tree, two_leg_torques, two_leg_tree
 from ...dynamics.numeric import inverse_dynamics_samples
 from ...motion.fourier import seed_gait
-from ..config import Study
+
+if TYPE_CHECKING:
+    from ..config import Study
 
 
 @dataclass(frozen=True)

@@ -117,7 +117,7 @@ def run(study: Study) -> CaseResult:
     rigid = problem.evaluate(0.0, math.nan)
     pairs = _designs(problem, task)
     rigid_row = pd.DataFrame([{"set": "rigid", "objective": "none", "rate": 0.0, "balance_point": math.nan,
-                               **rigid, "status": st.OPTIMAL, "solver": "", "solve_time": 0.0}])
+                               **rigid, "status": st.OPTIMAL, "solver": "none", "solve_time": 0.0}])
     table = pd.concat([rigid_row, design_table(problem, [d for _, d in pairs]).assign(
         set=[name for name, _ in pairs])], ignore_index=True)
     objectives = list(task.objectives)

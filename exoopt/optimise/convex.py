@@ -1,0 +1,655 @@
+"""Convex parallel-spring design problems (cvxpy).
+
+Design variables are ``x = (k, s)`` with ``s = k phi0`` [N m], so the drive
+torque referred to the joint (see :class:`~exoopt.actuators.GearedMotor`)::
+
+    tau_drive_j = tau_joint_j + b qd_j + n**2 J qdd_j + k phi_j - s
+
+is *affine* in ``x``, the current ``i_j = tau_drive_j / (n K eta)`` is affine,
+and the electrical power ``P_j = R i_j**2 + K n qd_j i_j`` (Eq. 11 of seed
+001) is a convex quadratic in ``x``.  Hence, over one or several load cases,
+
+==============  ====================================  ===========  ========
+objective       definition                            class        solver
+==============  ====================================  ===========  ========
+``peak_torque``  ``max_j |tau_drive_j|`` [N m]         LP           HiGHS
+``rms_torque``   ``sqrt(sum w tau_drive**2 / sum w)``  QP           OSQP
+``peak_power``   ``max_j max(P_j, 0)`` [W]             SOCP         Clarabel
+``step_energy``  ``sum_j w_j max(P_j, 0)`` [J]         SOCP         Clarabel
+==============  ====================================  ===========  ========
+
+(``rms_torque`` is solved as its mean square, a QP, and reported as the root;
+problems with several cases combined by ``"worst"`` or with epsilon
+constraints on a non-linear objective become SOCPs and go to Clarabel).  RMS
+electrical power is not convex; see :mod:`exoopt.optimise.nlp`.
+
+Constraints: ``k_min <= k <= k_max``; spring deflection ``|phi_j - phi0| <=
+d_max`` written as ``|k phi_j - s| <= d_max k`` (linear; only the extreme
+angles matter); optional spring torque ``|k (phi_j - phi0)| <= tau_s_max``;
+optional current limit ``|i_j| <= i_max``; epsilon constraints ``f(x) <= eps``
+on other objectives (Pareto fronts); optionally a fixed catalogue rate
+``k == k_fixed``.  Each combination of (objective, epsilon-constrained
+objectives, fixed rate or not) is compiled once with cvxpy parameters
+(DPP), so re-solving with new ``eps`` or ``k_fixed`` values reuses it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import cvxpy as cp
+import numpy as np
+
+from exoopt.actuators.geared_motor import GearedMotor
+from exoopt.actuators.parallel_spring import ParallelSpring
+from exoopt.metrics import drive_metrics
+from exoopt.optimise import status as st
+
+__all__ = [
+    "CONVEX_OBJECTIVES",
+    "OBJECTIVES",
+    "RATE_ZERO_TOL",
+    "LoadCase",
+    "SpringDesign",
+    "SpringProblem",
+]
+
+CONVEX_OBJECTIVES = ("peak_torque", "rms_torque", "peak_power", "step_energy")
+OBJECTIVES = CONVEX_OBJECTIVES + ("rms_power",)
+RATE_ZERO_TOL = 1e-6
+"""Rates below this [N m/rad] are reported as 0 (spring disengaged)."""
+
+_RMS_METRICS = ("rms_torque", "rms_current", "rms_power")
+_MARGINS = ("current_margin", "speed_margin", "deflection_margin", "spring_torque_margin")
+_DUAL_RTOL = 1e-6
+# OSQP: cvxpy defaults (1e-5 tolerances) followed by solution polishing,
+# which cvxpy enables only on a fresh setup, hence no warm start for OSQP.
+_WARM_START = {"HIGHS": True, "OSQP": False, "CLARABEL": True}
+
+
+def _readonly(x: np.ndarray) -> np.ndarray:
+    x = np.array(x, dtype=float)  # copy
+    x.flags.writeable = False
+    return x
+
+
+@dataclass(frozen=True, eq=False)
+class LoadCase:
+    """One motion the spring must serve, sampled at N instants.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Strictly increasing sample times [s].
+    phi : array_like, shape (N,)
+        Joint angle [rad] (flexion positive).
+    qd : array_like, shape (N,)
+        Joint speed [rad/s].
+    qdd : array_like, shape (N,)
+        Joint acceleration [rad/s^2].
+    tau_joint : array_like, shape (N,)
+        Torque the actuator must apply to the limb [N m] (inverse dynamics).
+    weights : array_like, shape (N,)
+        Quadrature weights [s], >= 0 with positive sum, e.g.
+        :func:`exoopt.metrics.quadrature_weights`.  ``sum(weights)`` is the
+        duration over which ``step_energy`` is integrated.
+    name : str, default "case"
+        Identifier (unique within a :class:`SpringProblem`).
+    """
+
+    t: np.ndarray
+    phi: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau_joint: np.ndarray
+    weights: np.ndarray
+    name: str = "case"
+
+    def __post_init__(self) -> None:
+        arrays = {f: getattr(self, f) for f in ("t", "phi", "qd", "qdd", "tau_joint", "weights")}
+        for key, value in arrays.items():
+            value = _readonly(value)
+            if value.ndim != 1:
+                raise ValueError(f"LoadCase {self.name!r}: {key} must be 1-D, got shape {value.shape}")
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"LoadCase {self.name!r}: {key} contains non-finite values")
+            object.__setattr__(self, key, value)
+        n = self.t.size
+        if n < 2:
+            raise ValueError(f"LoadCase {self.name!r}: need at least 2 samples, got {n}")
+        for key in arrays:
+            if getattr(self, key).size != n:
+                raise ValueError(
+                    f"LoadCase {self.name!r}: {key} has {getattr(self, key).size} samples, t has {n}"
+                )
+        if np.any(np.diff(self.t) <= 0):
+            raise ValueError(f"LoadCase {self.name!r}: t must be strictly increasing")
+        if np.any(self.weights < 0) or not self.weights.sum() > 0:
+            raise ValueError(f"LoadCase {self.name!r}: weights must be >= 0 with a positive sum")
+
+
+@dataclass(frozen=True)
+class SpringDesign:
+    """Result of one spring optimisation.
+
+    Attributes
+    ----------
+    rate : float
+        Spring rate ``k`` [N m/rad]; 0 if the optimum has ``k < RATE_ZERO_TOL``
+        (spring disengaged); NaN if the solve failed.
+    balance_point : float
+        ``phi0 = s / k`` [rad]; NaN if ``rate == 0`` (undefined: a disengaged
+        spring has no balance point, and the deflection constraint forces
+        ``s = 0``) or if the solve failed.
+    objective : str
+        The minimised objective.
+    value : float
+        Optimal objective value as computed by the solver, in the objective's
+        units (RMS, not mean square); NaN if the solve failed.
+    status : str
+        See :mod:`exoopt.optimise.status`.
+    solver : str
+        Back end used (``"HIGHS"``, ``"OSQP"``, ``"CLARABEL"``, ``"IPOPT"``).
+    solve_time : float
+        Wall-clock time of the solve call(s) [s].
+    duals : dict of str to float
+        Lagrange multipliers of the binding design constraints (bounds,
+        fixed rate, deflection, spring torque, current limit, epsilon
+        constraints) -- the optimality certificate.  Vector constraints are
+        keyed ``"name:case[j]"`` with sample index ``j``.  Multipliers refer
+        to the problem as solved (the mean square for ``rms_torque`` /
+        ``rms_power`` objectives).
+    eps : dict of str to float
+        Epsilon bounds imposed on other objectives.
+    """
+
+    rate: float
+    balance_point: float
+    objective: str
+    value: float
+    status: str
+    solver: str
+    solve_time: float
+    duals: dict = field(default_factory=dict)
+    eps: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Compiled:
+    """One compiled cvxpy problem and the handles to update/read it."""
+
+    problem: cp.Problem
+    k: cp.Variable
+    s: cp.Variable
+    eps: dict
+    rate: cp.Parameter | None
+    named: dict
+    samples: dict
+    solver: str
+    mean_square: bool
+
+
+@dataclass(frozen=True)
+class SpringProblem:
+    """Choose one parallel spring (rate, balance point) for a set of motions.
+
+    Parameters
+    ----------
+    cases : LoadCase or sequence of LoadCase
+        Motions the spring must serve (unique names).
+    motor : GearedMotor
+        The drive.
+    k_bounds : (float, float), default (0.0, 200.0)
+        Admissible spring rates [N m/rad], ``0 <= k_min <= k_max < inf``.
+    max_deflection : float, default 0.7
+        Largest admissible ``|phi - phi0|`` [rad].
+    max_spring_torque : float or None, default None
+        Spring torque limit [N m]; ``None``: only the deflection limit.
+    enforce_current_limit : bool, default True
+        Impose ``|i_j| <= motor.current_limit`` at every sample.
+    combine : {"worst", "weighted"}, default "worst"
+        How per-case objectives are combined: the worst (largest) case, or
+        the weighted mean with ``case_weights``.  For RMS objectives the
+        weighted combination is ``sqrt(sum_c w_c rms_c**2)``, i.e. the RMS
+        over the pooled, weighted motions.
+    case_weights : sequence of float or None, default None
+        Relative frequency of each case (``"weighted"`` only; normalised to
+        sum to one; default equal).
+
+    Notes
+    -----
+    The dataclass is frozen; it memoises compiled solver problems in a
+    private dict (also used by :mod:`exoopt.optimise.nlp`), which does not
+    take part in comparisons.
+    """
+
+    cases: tuple
+    motor: GearedMotor
+    k_bounds: tuple = (0.0, 200.0)
+    max_deflection: float = 0.7
+    max_spring_torque: float | None = None
+    enforce_current_limit: bool = True
+    combine: str = "worst"
+    case_weights: tuple | None = None
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        cases = (self.cases,) if isinstance(self.cases, LoadCase) else tuple(self.cases)
+        if not cases or not all(isinstance(c, LoadCase) for c in cases):
+            raise ValueError("cases must be a LoadCase or a non-empty sequence of LoadCase")
+        names = [c.name for c in cases]
+        if len(set(names)) != len(names):
+            raise ValueError(f"LoadCase names must be unique, got {names}")
+        object.__setattr__(self, "cases", cases)
+        if not isinstance(self.motor, GearedMotor):
+            raise ValueError("motor must be a GearedMotor")
+        lo, hi = (float(v) for v in self.k_bounds)
+        if not (0 <= lo <= hi and math.isfinite(hi)):
+            raise ValueError(f"k_bounds must satisfy 0 <= k_min <= k_max < inf, got {self.k_bounds}")
+        object.__setattr__(self, "k_bounds", (lo, hi))
+        if not (self.max_deflection > 0 and math.isfinite(self.max_deflection)):
+            raise ValueError(f"max_deflection must be finite and > 0 rad, got {self.max_deflection!r}")
+        if self.max_spring_torque is not None and not (
+            self.max_spring_torque > 0 and math.isfinite(self.max_spring_torque)
+        ):
+            raise ValueError(
+                f"max_spring_torque must be None or finite and > 0 N m, got {self.max_spring_torque!r}"
+            )
+        if self.combine not in ("worst", "weighted"):
+            raise ValueError(f"combine must be 'worst' or 'weighted', got {self.combine!r}")
+        if self.case_weights is not None:
+            if self.combine != "weighted":
+                raise ValueError("case_weights only apply to combine='weighted'")
+            cw = np.asarray(self.case_weights, dtype=float)
+            if cw.shape != (len(cases),) or np.any(cw < 0) or not cw.sum() > 0:
+                raise ValueError(
+                    f"case_weights must be {len(cases)} non-negative numbers with a positive sum"
+                )
+            object.__setattr__(self, "case_weights", tuple(float(x) for x in cw / cw.sum()))
+        elif self.combine == "weighted":
+            object.__setattr__(self, "case_weights", (1.0 / len(cases),) * len(cases))
+
+    # ------------------------------------------------------------------ data
+    @property
+    def phi_range(self) -> tuple[float, float]:
+        """Smallest and largest joint angle over all cases [rad]."""
+        return (
+            min(float(c.phi.min()) for c in self.cases),
+            max(float(c.phi.max()) for c in self.cases),
+        )
+
+    def combine_values(self, values, kind: str = "sum") -> float:
+        """Combine per-case values of one metric as this problem does.
+
+        Parameters
+        ----------
+        values : array_like, shape (C,)
+            One value per case, in case order.
+        kind : {"sum", "rms", "margin"}
+            ``"sum"``: worst = max, weighted = weighted mean; ``"rms"``:
+            worst = max, weighted = ``sqrt(sum w v**2)``; ``"margin"``: min.
+
+        Returns
+        -------
+        float
+        """
+        v = np.asarray(values, dtype=float)
+        if kind == "margin":
+            return float(np.min(v))
+        if self.combine == "worst":
+            return float(np.max(v))
+        cw = np.asarray(self.case_weights)
+        if kind == "rms":
+            return float(np.sqrt(cw @ v**2))
+        if kind == "sum":
+            return float(cw @ v)
+        raise ValueError(f"kind must be 'sum', 'rms' or 'margin', got {kind!r}")
+
+    def spring(self, rate: float, balance_point: float) -> ParallelSpring | None:
+        """The spring of a design; ``None`` if ``rate < RATE_ZERO_TOL``."""
+        if not math.isfinite(rate):
+            raise ValueError(f"rate must be finite, got {rate!r}")
+        if rate < RATE_ZERO_TOL:
+            return None
+        return ParallelSpring(rate, balance_point, self.max_deflection, self.max_spring_torque)
+
+    def evaluate(self, rate: float, balance_point: float, recuperation: bool = False) -> dict:
+        """All metrics and margins of a design, from :func:`exoopt.metrics.drive_metrics`.
+
+        Parameters
+        ----------
+        rate : float
+            Spring rate [N m/rad] (< ``RATE_ZERO_TOL``: no spring).
+        balance_point : float
+            Balance point [rad] (ignored, may be NaN, without a spring).
+        recuperation : bool, default False
+            See :func:`exoopt.metrics.positive_energy`.
+
+        Returns
+        -------
+        dict of str to float
+            Per-case metrics combined with :meth:`combine_values` (margins:
+            the smallest over the cases; NaN without a spring).
+        """
+        spring = self.spring(rate, balance_point)
+        per_case = [
+            drive_metrics(c.tau_joint, c.phi, c.qd, c.qdd, c.weights, self.motor, spring, recuperation)
+            for c in self.cases
+        ]
+        out = {}
+        for key in per_case[0]:
+            kind = "margin" if key in _MARGINS else "rms" if key in _RMS_METRICS else "sum"
+            out[key] = self.combine_values([m[key] for m in per_case], kind)
+        return out
+
+    # --------------------------------------------------------------- solving
+    def check_request(self, objective: str, eps: Mapping | None, rate: float | None) -> dict:
+        """Validate an (objective, eps, rate) request; return eps as a dict of floats."""
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        eps = {} if eps is None else dict(eps)
+        for key, value in eps.items():
+            if key not in OBJECTIVES:
+                raise ValueError(f"eps key must be one of {OBJECTIVES}, got {key!r}")
+            if key == objective:
+                raise ValueError(f"cannot epsilon-constrain the objective itself ({key!r})")
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"eps[{key!r}] must be finite and >= 0, got {value!r}")
+            eps[key] = float(value)
+        if rate is not None:
+            lo, hi = self.k_bounds
+            if not lo <= rate <= hi:
+                raise ValueError(f"fixed rate {rate!r} N m/rad is outside k_bounds {self.k_bounds}")
+        return eps
+
+    def solve(self, objective: str, eps: Mapping | None = None, rate: float | None = None) -> SpringDesign:
+        """Minimise a convex objective.
+
+        Parameters
+        ----------
+        objective : str
+            One of :data:`CONVEX_OBJECTIVES`.
+        eps : mapping of str to float, optional
+            Epsilon constraints ``f(x) <= eps[f]`` on other convex
+            objectives (same units as the objective: N m, W, J).
+        rate : float, optional
+            Fix the spring rate (catalogue spring) [N m/rad]; only the
+            balance point is optimised.
+
+        Returns
+        -------
+        SpringDesign
+        """
+        eps = self.check_request(objective, eps, rate)
+        for key in (objective, *eps):
+            if key not in CONVEX_OBJECTIVES:
+                raise ValueError(f"{key!r} is not convex; use exoopt.optimise.nlp.solve")
+        compiled = self._compiled(objective, tuple(sorted(eps)), rate is not None)
+        for key, value in eps.items():
+            compiled.eps[key].value = value
+        if rate is not None:
+            compiled.rate.value = float(rate)
+        status, elapsed = _run(compiled.problem, compiled.solver)
+        solver = compiled.solver
+        if solver == "OSQP" and status != st.OPTIMAL:
+            # ADMM can stall on problems with many active constraints.
+            status, extra = _run(compiled.problem, "CLARABEL")
+            solver, elapsed = "CLARABEL", elapsed + extra
+        if not st.is_success(status):
+            return SpringDesign(math.nan, math.nan, objective, math.nan, status, solver, elapsed, {}, eps)
+        value = float(compiled.problem.value)
+        if compiled.mean_square:
+            value = math.sqrt(max(value, 0.0))
+        k = float(rate) if rate is not None else float(compiled.k.value)
+        k_rate, balance = self.design_from_ks(k, float(compiled.s.value))
+        return SpringDesign(
+            k_rate,
+            balance,
+            objective,
+            value,
+            status,
+            solver,
+            elapsed,
+            binding_duals(
+                {name: c.dual_value for name, c in compiled.named.items()},
+                float(compiled.problem.value),
+                compiled.samples,
+            ),
+            eps,
+        )
+
+    def best_balance_point(
+        self, rate: float, objective: str = "rms_torque", eps: Mapping | None = None
+    ) -> SpringDesign:
+        """Best balance point for a given (catalogue) rate [N m/rad].
+
+        Equivalent to ``solve(objective, eps, rate=rate)``; for ``rate == 0``
+        the balance point is NaN (undefined).
+        """
+        return self.solve(objective, eps=eps, rate=rate)
+
+    @staticmethod
+    def design_from_ks(k: float, s: float) -> tuple[float, float]:
+        """``(rate, balance_point)`` from ``(k, s = k phi0)``; ``(0, nan)`` for ``k < RATE_ZERO_TOL``."""
+        if k < RATE_ZERO_TOL:
+            return 0.0, math.nan
+        return k, s / k
+
+    def _compiled(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
+        key = ("cvxpy", objective, eps_keys, fixed_rate)
+        if key not in self._cache:
+            self._cache[key] = self._build(objective, eps_keys, fixed_rate)
+        return self._cache[key]
+
+    def _build(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
+        k = cp.Variable(name="k")
+        s = cp.Variable(name="s")
+        lo, hi = self.k_bounds
+        phi_min, phi_max = self.phi_range
+        named = {
+            "k_min": k >= lo,
+            "k_max": k <= hi,
+            # phi_max - phi0 <= d_max and phi0 - phi_min <= d_max, times k >= 0
+            "deflection_flexion": k * phi_max - s <= self.max_deflection * k,
+            "deflection_extension": s - k * phi_min <= self.max_deflection * k,
+        }
+        if self.max_spring_torque is not None:
+            named["spring_torque_flexion"] = k * phi_max - s <= self.max_spring_torque
+            named["spring_torque_extension"] = s - k * phi_min <= self.max_spring_torque
+        rate = None
+        if fixed_rate:
+            rate = cp.Parameter(nonneg=True, name="k_fixed")
+            named["rate_fixed"] = k == rate
+        signals = [self._signals(case, k, s) for case in self.cases]
+        samples = {}  # sample index of each row of the reduced vector constraints
+        if self.enforce_current_limit and math.isfinite(self.motor.current_limit):
+            for case, (_, current, upper, lower) in zip(self.cases, signals):
+                named[f"current_max:{case.name}"] = current[upper] <= self.motor.current_limit
+                named[f"current_min:{case.name}"] = current[lower] >= -self.motor.current_limit
+                samples[f"current_max:{case.name}"] = upper
+                samples[f"current_min:{case.name}"] = lower
+        epigraphs = []  # auxiliary constraints, not reported as duals
+        eps = {}
+        for key in eps_keys:
+            eps[key] = cp.Parameter(nonneg=True, name=f"eps_{key}")
+            bounds, aux = self._bound(key, signals, eps[key])
+            named.update(bounds)
+            epigraphs += aux
+        # A single or weighted rms_torque objective is a QP in its mean
+        # square; the worst of several cases is minimised as a max of norms.
+        mean_square = objective == "rms_torque" and (len(self.cases) == 1 or self.combine == "weighted")
+        per_case = []
+        for case, sig in zip(self.cases, signals):
+            expr, aux = self._case_expr(objective, case, sig, mean_square)
+            per_case.append(expr)
+            epigraphs += aux
+        problem = cp.Problem(cp.Minimize(self._combine_expr(per_case)), list(named.values()) + epigraphs)
+        if not problem.is_dpp():
+            raise RuntimeError("internal error: spring problem is not DPP")
+        # OSQP only for the plain QP: with epsilon constraints its ADMM
+        # iterations converge too slowly for accurate fronts.
+        if problem.is_lp():
+            solver = "HIGHS"
+        elif problem.is_qp() and not eps_keys:
+            solver = "OSQP"
+        else:
+            solver = "CLARABEL"
+        return _Compiled(problem, k, s, eps, rate, named, samples, solver, mean_square)
+
+    def _signals(self, case: LoadCase, k, s):
+        """cvxpy drive torque [N m] and current [A] of one case, shape (N,),
+        and the samples that can attain their max / min (:func:`extreme_samples`)."""
+        m = self.motor
+        offset = m.drive_torque(case.tau_joint, case.qd, case.qdd)
+        tau_drive = k * case.phi - s + offset
+        return (tau_drive, tau_drive / m.torque_per_current, *extreme_samples(case.phi, offset))
+
+    def _power_below(self, case: LoadCase, current, bound) -> cp.Constraint:
+        """SOC form of ``P_j <= bound_j`` for the samples of one case.
+
+        ``P = R i**2 + c i`` with ``c = K n qd`` equals ``R (i + e)**2 - R e**2``
+        with ``e = c / (2R)`` [A], so ``P <= b`` iff ``x**2 <= y`` with
+        ``x = i + e``, ``y = b / R + e**2`` [A^2], iff
+        ``||(2x, y/a - a)|| <= y/a + a`` for any ``a > 0``.  ``a = sqrt(1 + e**2)``
+        [A] (about ``|x|``) balances the cone entries; unscaled (``a = 1``) the
+        cones are badly conditioned.  The cones involve only ``(k, s)`` and
+        ``bound``, which keeps the conic problem small.
+        """
+        m = self.motor
+        e = m.torque_constant * m.motor_speed(case.qd) / (2 * m.resistance)
+        a = np.sqrt(1 + e**2)
+        x = current + e
+        y_a = cp.multiply(1 / (m.resistance * a), bound) + e**2 / a
+        return cp.SOC(y_a + a, cp.vstack([2 * x, y_a - a]), axis=0)
+
+    def _case_expr(self, key: str, case: LoadCase, signals, mean_square: bool):
+        """Convex expression of objective ``key`` for one case, with its epigraph constraints."""
+        tau_drive, current, upper, lower = signals
+        if key == "peak_torque":
+            return cp.maximum(cp.max(tau_drive[upper]), cp.max(-tau_drive[lower])), []
+        if key == "rms_torque":
+            scaled = cp.multiply(np.sqrt(case.weights / case.weights.sum()), tau_drive)
+            return (cp.sum_squares(scaled) if mean_square else cp.norm(scaled, 2)), []
+        if key == "peak_power":  # max_j max(P_j, 0)
+            t = cp.Variable(nonneg=True)
+            return t, [self._power_below(case, current, t * np.ones(case.t.size))]
+        u = cp.Variable(case.t.size, nonneg=True)  # step_energy: u_j >= max(P_j, 0)
+        return u @ case.weights, [self._power_below(case, current, u)]
+
+    def _combine_expr(self, per_case: list):
+        if len(per_case) == 1:
+            return per_case[0]
+        if self.combine == "worst":
+            return cp.maximum(*per_case)
+        return sum(w * f for w, f in zip(self.case_weights, per_case))
+
+    def _bound(self, key: str, signals, eps: cp.Parameter) -> tuple[dict, list]:
+        """Named constraints ``objective key <= eps`` (combined over cases) and their epigraphs."""
+        exprs, aux = [], []
+        for case, sig in zip(self.cases, signals):
+            expr, extra = self._case_expr(key, case, sig, False)
+            exprs.append(expr)
+            aux += extra
+        if self.combine == "worst":
+            return {f"eps_{key}:{c.name}": e <= eps for c, e in zip(self.cases, exprs)}, aux
+        if key == "rms_torque":  # sqrt(sum_c w_c rms_c**2) as one norm
+            stacked = cp.hstack(
+                [math.sqrt(w) * cp.multiply(np.sqrt(c.weights / c.weights.sum()), sig[0])
+                 for w, c, sig in zip(self.case_weights, self.cases, signals)]
+            )
+            return {f"eps_{key}": cp.norm(stacked, 2) <= eps}, aux
+        return {f"eps_{key}": self._combine_expr(exprs) <= eps}, aux
+
+
+def _run(problem: cp.Problem, solver: str) -> tuple[str, float]:
+    """Solve; return (status, wall time [s]).  cvxpy's inaccuracy warning is
+    silenced because the status ``optimal_inaccurate`` carries it."""
+    start = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            problem.solve(solver=solver, warm_start=_WARM_START[solver])
+        status = st.from_cvxpy(problem.status)
+    except cp.SolverError:
+        status = st.SOLVER_ERROR
+    return status, time.perf_counter() - start
+
+
+def extreme_samples(phi, offset) -> tuple[np.ndarray, np.ndarray]:
+    """Samples that can attain ``max_j`` / ``min_j`` of ``offset_j + k phi_j``.
+
+    For any slope ``k``, ``max_j (offset_j + k phi_j)`` is attained at a
+    vertex of the upper convex hull of the points ``(phi_j, offset_j)``, and
+    the minimum at a vertex of the lower hull.  A constraint such as
+    ``|offset_j + k phi_j - s| <= T`` for all samples is therefore equivalent
+    to the same constraint on these few samples (exact, for every ``k`` and
+    ``s``), which keeps the current-limit and peak-torque rows small.
+
+    Parameters
+    ----------
+    phi : array_like, shape (N,)
+        Joint angle [rad].
+    offset : array_like, shape (N,)
+        Torque at ``k = s = 0`` [N m] (any unit).
+
+    Returns
+    -------
+    upper, lower : numpy.ndarray of int
+        Sample indices of the upper and lower hull vertices (by increasing
+        ``phi``; may include redundant points, never omits a needed one).
+    """
+    phi = np.asarray(phi, dtype=float)
+    offset = np.asarray(offset, dtype=float)
+    return _upper_hull(phi, offset), _upper_hull(phi, -offset)
+
+
+def _upper_hull(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Andrew's monotone chain, upper part."""
+    hull: list[int] = []
+    for j in np.lexsort((y, x)):
+        while len(hull) >= 2:
+            o, a = hull[-2], hull[-1]
+            if (x[a] - x[o]) * (y[j] - y[o]) - (y[a] - y[o]) * (x[j] - x[o]) < 0:
+                break
+            hull.pop()  # a lies on or below the chord o-j
+        hull.append(int(j))
+    return np.array(hull, dtype=int)
+
+
+def binding_duals(duals: Mapping, objective_value: float, samples: Mapping) -> dict:
+    """Keep the multipliers of binding constraints.
+
+    Parameters
+    ----------
+    duals : mapping of str to float or array_like
+        Multipliers by constraint name.
+    objective_value : float
+        Optimal objective value; multipliers with magnitude below
+        ``1e-6 * max(1, |objective_value|)`` count as inactive.
+    samples : mapping of str to numpy.ndarray of int
+        For vector constraints, the sample index of each row (rows are the
+        samples themselves if a name is absent).
+
+    Returns
+    -------
+    dict of str to float
+        Scalar constraints by name, vector rows as ``"name[j]"`` (sample j).
+    """
+    threshold = _DUAL_RTOL * max(1.0, abs(objective_value))
+    out = {}
+    for name, dual in duals.items():
+        if dual is None:
+            continue
+        dual = np.atleast_1d(np.asarray(dual, dtype=float)).ravel()
+        if dual.size == 1 and name not in samples:
+            if abs(dual[0]) > threshold:
+                out[name] = float(dual[0])
+            continue
+        index = samples.get(name, np.arange(dual.size))
+        for row in np.flatnonzero(np.abs(dual) > threshold):
+            out[f"{name}[{index[row]}]"] = float(dual[row])
+    return out

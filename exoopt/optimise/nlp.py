@@ -1,0 +1,293 @@
+"""Non-convex spring design problems (CasADi Opti + Ipopt).
+
+The RMS electrical power ``sqrt(sum w P**2 / sum w)`` with the convex
+quadratic ``P_j(k, s)`` of :mod:`exoopt.optimise.convex` is not convex (``P``
+changes sign), so it is minimised -- or bounded by an epsilon constraint --
+with Ipopt over the same variables ``(k, s = k phi0)`` and the same
+constraints as the convex problems.  The drive signals and the RMS values are
+computed by :mod:`exoopt.metrics` on CasADi symbols.  The non-smooth peak and
+positive-part objectives are written in smooth epigraph form (slack
+variables), which Ipopt needs.
+
+Ipopt finds a local optimum; :func:`solve` therefore starts it from several
+points, by default the optima of the four convex objectives, and keeps the
+best converged result.  Each combination of (objective, epsilon-constrained
+objectives, fixed rate or not) is built once; epsilon values, the fixed rate
+and the start point are Opti parameters / initial values.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from exoopt.metrics import drive_signals, rms
+from exoopt.optimise import status as st
+from exoopt.optimise.convex import (
+    CONVEX_OBJECTIVES,
+    SpringDesign,
+    SpringProblem,
+    binding_duals,
+    extreme_samples,
+)
+
+__all__ = ["solve", "convex_starts"]
+
+_RMS_OBJECTIVES = ("rms_torque", "rms_power")
+_IPOPT_PLUGIN = {"print_time": False}
+_IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 500}
+
+
+@dataclass(frozen=True)
+class _Compiled:
+    opti: ca.Opti
+    k: ca.MX
+    s: ca.MX
+    objective: ca.MX
+    eps: dict
+    rate: ca.MX | None
+    named: dict
+    samples: dict
+
+
+def convex_starts(problem: SpringProblem, eps: Mapping | None = None, rate: float | None = None):
+    """Start points from the optima of the convex objectives.
+
+    Parameters
+    ----------
+    problem : SpringProblem
+    eps : mapping of str to float, optional
+        Epsilon constraints; those on convex objectives are imposed on the
+        convex solves (the others cannot be).
+    rate : float, optional
+        Fixed spring rate [N m/rad].
+
+    Returns
+    -------
+    list of SpringDesign
+        One per convex objective, in :data:`CONVEX_OBJECTIVES` order
+        (failed solves included; check ``status``).
+    """
+    convex_eps = {key: v for key, v in (eps or {}).items() if key in CONVEX_OBJECTIVES}
+    return [
+        problem.solve(objective, {k: v for k, v in convex_eps.items() if k != objective}, rate)
+        for objective in CONVEX_OBJECTIVES
+    ]
+
+
+def solve(
+    problem: SpringProblem,
+    objective: str = "rms_power",
+    eps: Mapping | None = None,
+    rate: float | None = None,
+    starts: Sequence | None = None,
+) -> SpringDesign:
+    """Minimise any objective (typically ``rms_power``) with Ipopt, multi-started.
+
+    Parameters
+    ----------
+    problem : SpringProblem
+        Load cases, drive and constraints.
+    objective : str, default "rms_power"
+        One of :data:`exoopt.optimise.convex.OBJECTIVES`.
+    eps : mapping of str to float, optional
+        Epsilon constraints ``f <= eps[f]`` on other objectives (any,
+        including ``rms_power``) [objective units].
+    rate : float, optional
+        Fixed spring rate [N m/rad]; only the balance point is optimised.
+    starts : sequence of (rate, balance_point) or SpringDesign, optional
+        Start points ([N m/rad], [rad]; a NaN balance point with rate 0 means
+        no spring).  Default: :func:`convex_starts`.
+
+    Returns
+    -------
+    SpringDesign
+        The best converged run (lowest objective); ``solver == "IPOPT"``,
+        ``solve_time`` summed over all runs (convex start solves excluded).
+        If no run converged, the status of the first run.  If no start is
+        available because every convex start failed, that (convex) status:
+        the convex constraints are a subset of these, so this problem is
+        infeasible as well.
+    """
+    eps = problem.check_request(objective, eps, rate)
+    if starts is None:
+        designs = convex_starts(problem, eps, rate)
+        starts = [d for d in designs if st.is_success(d.status)]
+        if not starts:
+            first = designs[0]
+            return SpringDesign(math.nan, math.nan, objective, math.nan, first.status, "IPOPT", 0.0, {}, eps)
+    points = [_as_ks(p, rate) for p in starts]
+    if not points:
+        raise ValueError("starts must contain at least one start point")
+    compiled = _compiled(problem, objective, tuple(sorted(eps)), rate is not None)
+    for key, value in eps.items():
+        compiled.opti.set_value(compiled.eps[key], value)
+    if rate is not None:
+        compiled.opti.set_value(compiled.rate, float(rate))
+    best = None
+    first_status = None
+    total = 0.0
+    for k0, s0 in points:
+        status, result, elapsed = _run(compiled, k0, s0)
+        total += elapsed
+        first_status = first_status or status
+        if result is not None and (best is None or result[2] < best[2]):
+            best = (status, *result)
+    if best is None:
+        return SpringDesign(math.nan, math.nan, objective, math.nan, first_status, "IPOPT", total, {}, eps)
+    status, k, s, value, duals = best
+    k_rate, balance = SpringProblem.design_from_ks(float(rate) if rate is not None else k, s)
+    return SpringDesign(k_rate, balance, objective, value, status, "IPOPT", total, duals, eps)
+
+
+def _as_ks(point, rate: float | None) -> tuple[float, float]:
+    """Initial (k, s) from a SpringDesign or a (rate, balance_point) pair.
+
+    With a fixed ``rate`` the start's balance point is kept and ``k = rate``.
+    A NaN balance point (rate-0 design) starts from ``s = 0``.
+    """
+    if isinstance(point, SpringDesign):
+        k0, balance = point.rate, point.balance_point
+    else:
+        k0, balance = point
+    if not (math.isfinite(k0) and k0 >= 0):
+        raise ValueError(f"start rate must be finite and >= 0, got {k0!r}")
+    if math.isnan(balance) and k0 != 0:
+        raise ValueError("a start with a NaN balance point must have rate 0")
+    if rate is not None:
+        k0 = float(rate)
+    return float(k0), 0.0 if math.isnan(balance) else float(k0 * balance)
+
+
+def _run(compiled: _Compiled, k0: float, s0: float):
+    """One Ipopt run; returns (status, (k, s, value, duals) or None, time [s])."""
+    opti = compiled.opti
+    opti.set_initial(compiled.k, k0)
+    opti.set_initial(compiled.s, s0)
+    start = time.perf_counter()
+    try:
+        sol = opti.solve()
+    except RuntimeError:
+        return st.from_ipopt(opti.stats()["return_status"]), None, time.perf_counter() - start
+    elapsed = time.perf_counter() - start
+    status = st.from_ipopt(sol.stats()["return_status"])
+    value = float(sol.value(compiled.objective))
+    duals = binding_duals(
+        {name: sol.value(opti.dual(c)) for name, c in compiled.named.items()}, value, compiled.samples
+    )
+    return status, (float(sol.value(compiled.k)), float(sol.value(compiled.s)), value, duals), elapsed
+
+
+def _compiled(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
+    key = ("nlp", objective, eps_keys, fixed_rate)
+    if key not in problem._cache:
+        problem._cache[key] = _build(problem, objective, eps_keys, fixed_rate)
+    return problem._cache[key]
+
+
+def _build(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
+    opti = ca.Opti()
+    k = opti.variable()
+    s = opti.variable()
+    lo, hi = problem.k_bounds
+    phi_min, phi_max = problem.phi_range
+    dmax = problem.max_deflection
+    named = {
+        "k_min": k >= lo,
+        "k_max": k <= hi,
+        "deflection_flexion": k * phi_max - s <= dmax * k,
+        "deflection_extension": s - k * phi_min <= dmax * k,
+    }
+    if problem.max_spring_torque is not None:
+        named["spring_torque_flexion"] = k * phi_max - s <= problem.max_spring_torque
+        named["spring_torque_extension"] = s - k * phi_min <= problem.max_spring_torque
+    rate = None
+    if fixed_rate:
+        rate = opti.parameter()
+        named["rate_fixed"] = k == rate
+    motor = problem.motor
+    signals = []
+    samples = {}  # sample index of each row of the reduced vector constraints
+    for case in problem.cases:
+        tau_motor = ca.DM(case.tau_joint) + k * ca.DM(case.phi) - s
+        tau_drive, current, power = drive_signals(tau_motor, case.qd, case.qdd, motor)
+        upper, lower = extreme_samples(case.phi, motor.drive_torque(case.tau_joint, case.qd, case.qdd))
+        signals.append((tau_drive, power, upper, lower))
+        if problem.enforce_current_limit and math.isfinite(motor.current_limit):
+            named[f"current_max:{case.name}"] = current[upper.tolist()] <= motor.current_limit
+            named[f"current_min:{case.name}"] = current[lower.tolist()] >= -motor.current_limit
+            samples[f"current_max:{case.name}"] = upper
+            samples[f"current_min:{case.name}"] = lower
+    eps = {}
+    for key in eps_keys:
+        eps[key] = opti.parameter()
+        if problem.combine == "worst":
+            for c, sig in zip(problem.cases, signals):
+                bounds = _worst_bound(opti, key, c, sig, eps[key])
+                named.update(bounds)
+                if key == "peak_torque":
+                    samples[f"eps_{key}_max:{c.name}"], samples[f"eps_{key}_min:{c.name}"] = sig[2:]
+        else:
+            per_case = [_case_expr(opti, key, c, sig) for c, sig in zip(problem.cases, signals)]
+            named[f"eps_{key}"] = _weighted(problem, key, per_case) <= eps[key]
+    per_case = [_case_expr(opti, objective, c, sig) for c, sig in zip(problem.cases, signals)]
+    if len(per_case) == 1:
+        f = per_case[0]
+    elif problem.combine == "worst":
+        f = opti.variable()  # epigraph of the max over cases
+        for c, fc in zip(problem.cases, per_case):
+            opti.subject_to(fc <= f)
+    else:
+        f = _weighted(problem, objective, per_case)
+    for constraint in named.values():
+        opti.subject_to(constraint)
+    opti.minimize(f)
+    opti.solver("ipopt", _IPOPT_PLUGIN, _IPOPT_OPTIONS)
+    return _Compiled(opti, k, s, f, eps, rate, named, samples)
+
+
+def _weighted(problem: SpringProblem, key: str, per_case: list):
+    if key in _RMS_OBJECTIVES:
+        return ca.sqrt(sum(w * f**2 for w, f in zip(problem.case_weights, per_case)))
+    return sum(w * f for w, f in zip(problem.case_weights, per_case))
+
+
+def _worst_bound(opti: ca.Opti, key: str, case, signals, eps: ca.MX) -> dict:
+    """Named constraints ``objective key of this case <= eps``; peaks sample-wise (no slack)."""
+    tau_drive, power, upper, lower = signals
+    if key == "peak_torque":
+        return {
+            f"eps_{key}_max:{case.name}": tau_drive[upper.tolist()] <= eps,
+            f"eps_{key}_min:{case.name}": -tau_drive[lower.tolist()] <= eps,
+        }
+    if key == "peak_power":
+        return {f"eps_{key}:{case.name}": power <= eps}
+    return {f"eps_{key}:{case.name}": _case_expr(opti, key, case, signals) <= eps}
+
+
+def _case_expr(opti: ca.Opti, key: str, case, signals):
+    """Smooth expression of objective ``key`` for one case (adds epigraph slacks)."""
+    tau_drive, power, upper, lower = signals
+    if key == "rms_torque":
+        return rms(tau_drive, case.weights)
+    if key == "rms_power":
+        return rms(power, case.weights)
+    if key == "peak_torque":
+        z = opti.variable()
+        opti.subject_to(tau_drive[upper.tolist()] <= z)
+        opti.subject_to(-tau_drive[lower.tolist()] <= z)
+        return z
+    if key == "peak_power":
+        z = opti.variable()
+        opti.subject_to(z >= 0)
+        opti.subject_to(power <= z)
+        return z
+    u = opti.variable(case.t.size)  # step_energy: u_j >= max(P_j, 0)
+    opti.subject_to(u >= 0)
+    opti.subject_to(power <= u)
+    return ca.dot(ca.DM(case.weights), u)

@@ -1,7 +1,7 @@
 """Command line: ``exoopt run CONFIG [--out DIR] [--resume]`` and ``exoopt check CONFIG``.
 
-Exit status: 0 all cases ok; 1 some cases failed (recorded in the tables);
-2 invalid configuration (nothing was run or written).
+Exit status: 0 all cases ok; 1 some cases failed or timed out (recorded in the
+tables); 2 invalid configuration (nothing was run or written).
 """
 
 from __future__ import annotations
@@ -19,7 +19,10 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("config")
     run.add_argument("--out", default="results", help="results root; the study writes <out>/<study>/")
     run.add_argument("--resume", action="store_true", help="keep cases finished for this same config")
-    run.add_argument("--quiet", action="store_true")
+    run.add_argument("--quiet", action="store_true", help="no progress lines (CI)")
+    run.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: serial)")
+    run.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler")
+    run.add_argument("--case-timeout", type=float, metavar="SECONDS", help="per-case time limit")
     check = sub.add_parser("check", help="validate a study without running it")
     check.add_argument("config")
     args = parser.parse_args(argv)
@@ -30,7 +33,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         from .study.runner import run_study
 
-        failed = run_study(args.config, args.out, resume=args.resume, quiet=args.quiet)
+        failed = run_study(args.config, args.out, resume=args.resume, quiet=args.quiet, workers=args.workers,
+                           dask=args.dask, case_timeout=args.case_timeout)
         return 1 if failed else 0
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

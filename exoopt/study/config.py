@@ -42,6 +42,15 @@ class Attachment(Strict):
     note: str = ""
 
 
+class RunConfig(Strict):
+    """How the cases are executed; not part of the configuration hash."""
+
+    executor: Literal["pool", "serial", "dask"] = Field("pool", description="local process pool, this process, or Dask")
+    workers: int | None = Field(None, ge=1, description="local worker processes; default all cores")
+    dask_address: str | None = Field(None, description="Dask scheduler address; none starts a LocalCluster")
+    case_timeout: float | None = Field(None, gt=0, description="per-case time limit [s]")
+
+
 class Study(Strict):
     study: str = Field(pattern=r"^[A-Za-z0-9_.-]+$", description="name; results go to results/<study>/")
     description: str = ""
@@ -49,6 +58,7 @@ class Study(Strict):
     exoskeleton: tuple[Attachment, ...] = ()
     task: Task
     seed: int = Field(0, description="seed of every random choice (multi-start points)")
+    run: RunConfig = RunConfig()
     sweep: dict[str, list[Any]] = Field(default_factory=dict, description="dotted field -> list of values")
 
     @field_validator("sweep")

@@ -9,23 +9,25 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
 import re
 import subprocess
 import sys
-import time
-import traceback
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
 from .config import Study, load_study
-from .tasks import TASKS
+from .execute import Job
+from .executors import run_dask, run_pool, run_serial
+from .progress import Progress
 from .store import assemble, atomic_write_text, finished_cases, write_case
 
 
 
-_VERSIONED = ("casadi", "cvxpy", "osqp", "clarabel", "highspy", "numpy", "pandas", "scipy", "pydantic")
+_VERSIONED = ("casadi", "cvxpy", "osqp", "clarabel", "highspy", "toppra", "numpy", "pandas", "scipy",
+              "pydantic", "dask", "distributed")
 
 
 def case_id(index: int, values: dict) -> str:
@@ -35,8 +37,9 @@ def case_id(index: int, values: dict) -> str:
 
 
 def config_hash(study: Study) -> str:
-    """SHA-256 of the resolved configuration (defaults filled in)."""
-    return hashlib.sha256(study.model_dump_json().encode()).hexdigest()
+    """SHA-256 of the resolved configuration (defaults filled in), without the ``run``
+    section: how a study is executed does not change its results."""
+    return hashlib.sha256(study.model_dump_json(exclude={"run"}).encode()).hexdigest()
 
 
 def _git_commit() -> str | None:
@@ -61,8 +64,27 @@ def _versions() -> dict[str, str | None]:
 
 
 def run_study(path: str | Path, out_root: str | Path = "results", resume: bool = False,
-              quiet: bool = False) -> int:
-    """Validate and run a study file; return the number of failed cases.
+              quiet: bool = False, workers: int | None = None, dask: str | None = None,
+              case_timeout: float | None = None) -> int:
+    """Validate and run a study file; return the number of cases that did not succeed.
+
+    Parameters
+    ----------
+    path : str or Path
+        Study YAML.
+    out_root : str or Path
+        Results root; the study writes ``<out_root>/<study>/``.
+    resume : bool
+        Keep cases already finished for the same configuration hash.
+    quiet : bool
+        No progress lines (for CI).
+    workers : int, optional
+        Local worker processes; default: the config's ``run.workers``, else all cores.
+        1 runs in this process.
+    dask : str, optional
+        Scheduler address of a Dask cluster (overrides the config's executor).
+    case_timeout : float, optional
+        Per-case time limit [s] (overrides ``run.case_timeout``).
 
     Raises
     ------
@@ -74,33 +96,25 @@ def run_study(path: str | Path, out_root: str | Path = "results", resume: bool =
     digest = config_hash(study)
     done = finished_cases(out, digest) if resume else {}
     started = datetime.now(timezone.utc).isoformat()
-    records = []
-    for i, (values, case) in enumerate(cases):
-        cid = case_id(i, values)
-        if cid in done:
-            records.append(done[cid])
-            continue
-        t0 = time.perf_counter()
-        summary = {"case_id": cid, **{k.split(".")[-1]: v for k, v in values.items()}}
-        try:
-            result = TASKS[case.task.kind][1](case)
-            summary.update(status="ok", reason="", **result.summary)
-            pareto = [{"case_id": cid, **{k.split(".")[-1]: v for k, v in values.items()}, **row}
-                      for row in result.pareto]
-            profile = result.profile
-        except Exception as e:  # noqa: BLE001 - a failing case is data, not a crash
-            summary.update(status="failed", reason=f"{type(e).__name__}: {e}")
-            pareto, profile = [], None
-            if not quiet:
-                traceback.print_exc(file=sys.stderr)
-        summary["wall_time_s"] = time.perf_counter() - t0
-        record = {"config_hash": digest, "summary": summary, "pareto": pareto}
-        write_case(out, cid, record, profile)
-        records.append(record)
-        if not quiet:
-            print(f"[{i + 1}/{len(cases)}] {cid}: {summary['status']} ({summary['wall_time_s']:.2f} s)")
-    table, front = assemble(out, records)
-    counts = table["status"].value_counts().to_dict()
+    timeout = case_timeout if case_timeout is not None else study.run.case_timeout
+    ids = [case_id(i, values) for i, (values, _) in enumerate(cases)]
+    jobs = [Job(cid, values, case, digest, timeout, out / ".inflight")
+            for cid, (values, case) in zip(ids, cases) if cid not in done]
+    n_workers = workers or study.run.workers or os.cpu_count() or 1
+    if dask or study.run.executor == "dask":
+        outcomes = run_dask(jobs, dask or study.run.dask_address, n_workers)
+    elif study.run.executor == "serial" or n_workers == 1:
+        outcomes = run_serial(jobs)
+    else:
+        outcomes = run_pool(jobs, n_workers)
+    records = dict(done)
+    progress = Progress(len(jobs), quiet)
+    for outcome in outcomes:
+        write_case(out, outcome.case_id, outcome.record, outcome.profile)
+        records[outcome.case_id] = outcome.record
+        progress.update(outcome.case_id, outcome.record["summary"])
+    table, front = assemble(out, [records[cid] for cid in ids])
+    counts = {k: int(v) for k, v in table["status"].value_counts().items()}
     manifest = {
         "study": study.study,
         "config_file": str(path),
@@ -118,5 +132,5 @@ def run_study(path: str | Path, out_root: str | Path = "results", resume: bool =
     }
     atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=1))
     if not quiet:
-        print(f"{out}: {len(cases)} cases ({counts}), {len(front)} Pareto rows")
-    return int(counts.get("failed", 0))
+        print(progress.summary(table, out, len(front)))
+    return len(cases) - counts.get("ok", 0)

@@ -1,0 +1,100 @@
+"""Where cases run: in this process, on a local process pool, or on a Dask cluster.
+
+Each executor takes a list of :class:`~exoopt.study.execute.Job` and yields an
+:class:`~exoopt.study.execute.Outcome` per job as the jobs finish, in any
+order. Results do not depend on the executor: every case is computed on its
+own from its own config (and seed).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import shutil
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from .execute import Job, Outcome, execute_case, failed_outcome
+
+MAX_ATTEMPTS = 2  # a case running when its worker died is retried once
+
+
+def run_serial(jobs: list[Job]) -> Iterator[Outcome]:
+    """Run the jobs one after the other in this process."""
+    for job in jobs:
+        yield execute_case(job)
+
+
+def run_pool(jobs: list[Job], workers: int) -> Iterator[Outcome]:
+    """Run the jobs on ``workers`` local processes.
+
+    If a worker process dies (killed, out of memory, a crash in native code),
+    the pool is rebuilt; the cases that were running at that moment (known by
+    their start markers) are retried once and then recorded as failed; the
+    cases that were only queued are resubmitted without counting an attempt.
+    """
+    attempts = {job.case_id: 0 for job in jobs}
+    pending = list(jobs)
+    ctx = multiprocessing.get_context("forkserver")
+    while pending:
+        shutil.rmtree(pending[0].inflight, ignore_errors=True)
+        unfinished = []
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futures = {pool.submit(execute_case, job): job for job in pending}
+            remaining = set(futures)
+            while remaining:
+                done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
+                for f in done:
+                    try:
+                        yield f.result()
+                    except BrokenProcessPool:
+                        unfinished.append(futures[f])
+        pending = yield from _after_worker_death(unfinished, attempts)
+
+
+def _after_worker_death(unfinished: list[Job], attempts: dict[str, int]):
+    """Count an attempt for the cases that were running; give up on those out of attempts.
+
+    Where no case left a start marker (the worker died before starting one),
+    every unfinished case counts an attempt, so the loop always ends.
+    """
+    running = {job.case_id for job in unfinished if (job.inflight / job.case_id).exists()}
+    suspects = running or {job.case_id for job in unfinished}
+    retry = []
+    for job in unfinished:
+        if job.case_id in suspects:
+            attempts[job.case_id] += 1
+            if attempts[job.case_id] >= MAX_ATTEMPTS:
+                yield failed_outcome(job, "failed", "worker process died while running the case "
+                                                    f"({attempts[job.case_id]} attempts)")
+                continue
+        retry.append(job)
+    return retry
+
+
+def run_dask(jobs: list[Job], address: str | None, workers: int) -> Iterator[Outcome]:
+    """Run the jobs on a Dask distributed cluster.
+
+    ``address``: scheduler address of an existing cluster; ``None`` starts a
+    ``LocalCluster`` of ``workers`` single-threaded worker processes. A task
+    whose worker dies is retried once by Dask (``allowed-failures``), then
+    recorded as failed.
+    """
+    import dask
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1}):
+        cluster = None if address else LocalCluster(n_workers=workers, threads_per_worker=1,
+                                                    processes=True, dashboard_address=None)
+        try:
+            with Client(address or cluster) as client:
+                futures = {client.submit(execute_case, job, pure=False, key=f"exoopt-{job.case_id}"): job
+                           for job in jobs}
+                for f in as_completed(futures):
+                    try:
+                        yield f.result()
+                    except Exception as e:  # noqa: BLE001 - KilledWorker and friends
+                        yield failed_outcome(futures[f], "failed", f"dask: {type(e).__name__}: {e}")
+        finally:
+            if cluster is not None:
+                cluster.close()

@@ -389,3 +389,20 @@ def test_quintic_meets_boundary_conditions_and_derivatives_match_fd():
     for q, qd, qdd in (knee, hip):
         np.testing.assert_allclose(np.gradient(q, dt)[1:-1], qd[1:-1], atol=1e-4)
         np.testing.assert_allclose(np.gradient(qd, dt)[1:-1], qdd[1:-1], atol=1e-4)
+
+
+def test_gait_at_speed_blends_table_gaits_at_equal_phase():
+    from exoopt.motion import gait_at_speed, seed_gait
+
+    a, b, mid = seed_gait(0.19, 400), seed_gait(0.31, 400), gait_at_speed(0.25, 400)
+    lam = (0.25 - 0.19) / (0.31 - 0.19)
+    assert mid.period == pytest.approx((1 - lam) * a.period + lam * b.period, rel=1e-12)
+    # same phase grid, so the angles are the plain blend
+    np.testing.assert_allclose(mid.q, (1 - lam) * a.q + lam * b.q, atol=1e-12)
+    # velocities rescale with the period: q_a(phase) over a shorter cycle is faster
+    np.testing.assert_allclose(mid.qd, ((1 - lam) * a.qd * a.period + lam * b.qd * b.period) / mid.period,
+                               atol=1e-10)
+    np.testing.assert_array_equal(gait_at_speed(0.31, 400).q, b.q)
+    with pytest.raises(ValueError, match="outside seed 001's Table 3"):
+        gait_at_speed(0.5)
+    assert gait_at_speed(0.5, 100, extrapolate=True).period < seed_gait(0.42).period

@@ -38,16 +38,22 @@ FAST = gait(period=1.0, amp=0.3, mean=0.1, a2=0.03, name="fast")
 
 
 def rms_power_grid(problem, K, PHI0):
-    """Worst-case RMS electrical power on a grid, inf where infeasible."""
-    out = np.full(K.shape, -np.inf)
+    """Combined RMS electrical power on a grid, inf where infeasible."""
+    out = np.empty(K.shape)
     phi_min, phi_max = problem.phi_range
     for row, (k, p) in enumerate(zip(K, PHI0)):
         feasible = np.maximum(phi_max - p, p - phi_min) <= problem.max_deflection
+        per_case = []
         for c in problem.cases:
             m = motor_metrics(c.tau_joint + k[:, None] * (c.phi - p[:, None]), c.qd, c.qdd, c.weights, problem.motor)
             feasible &= m["current_margin"] >= 0
-            out[row] = np.maximum(out[row], m["rms_power"])
-        out[row][~feasible] = np.inf
+            per_case.append(m["rms_power"])
+        v = np.stack(per_case)
+        if problem.combine == "worst":
+            combined = v.max(axis=0)
+        else:
+            combined = np.sqrt(np.asarray(problem.case_weights) @ v**2)
+        out[row] = np.where(feasible, combined, np.inf)
     return out
 
 
@@ -76,10 +82,18 @@ def spring_torque_gap(problem, a, b):
     return np.max(np.abs(-a[0] * (phi - a[1]) + b[0] * (phi - b[1])))
 
 
-@pytest.mark.parametrize("cases", [[SLOW], [SLOW, FAST]], ids=["single", "worst_of_two"])
+@pytest.mark.parametrize(
+    "setup",
+    [
+        dict(cases=[SLOW]),
+        dict(cases=[SLOW, FAST], combine="worst"),
+        dict(cases=[SLOW, FAST], combine="weighted", case_weights=(0.3, 0.7)),
+    ],
+    ids=["single", "worst_of_two", "weighted_two"],
+)
 @pytest.mark.parametrize("rate", [None, 30.8], ids=["free", "catalogue"])
-def test_nlp_rms_power_beats_dense_grid(cases, rate):
-    problem = SpringProblem(cases, SEED001_DRIVE)
+def test_nlp_rms_power_beats_dense_grid(setup, rate):
+    problem = SpringProblem(motor=SEED001_DRIVE, **setup)
     design = nlp.solve(problem, "rms_power", rate=rate)
     assert design.status == st.OPTIMAL and design.solver == "IPOPT"
     value = problem.evaluate(design.rate, design.balance_point)["rms_power"]
@@ -109,6 +123,24 @@ def test_nlp_epsilon_constraint_on_rms_power_is_active_and_certified():
     assert metrics["rms_power"] == pytest.approx(eps, rel=1e-5)
     assert design.value > torque.value
     assert set(design.duals) == {"eps_rms_power:slow"}  # the only binding constraint
+
+
+def test_nlp_keeps_the_best_converged_start(monkeypatch):
+    # rms_power has a single minimum on these motions, so the multi-start
+    # selection is checked with canned runs: (status, (k, s, value, duals), time)
+    runs = {
+        10.0: (st.OPTIMAL, (10.0, 1.0, 5.0, {}), 0.1),
+        20.0: (st.OPTIMAL_INACCURATE, (20.0, 3.0, 3.0, {"k_max": 1.0}), 0.2),
+        30.0: (st.SOLVER_ERROR, None, 0.3),
+    }
+    monkeypatch.setattr(nlp, "_run", lambda compiled, k0, s0: runs[k0])
+    problem = SpringProblem([SLOW], SEED001_DRIVE)
+    design = nlp.solve(problem, starts=[(30.0, 0.1), (10.0, 0.1), (20.0, 0.1)])
+    assert (design.rate, design.balance_point, design.value) == (20.0, 0.15, 3.0)
+    assert design.status == st.OPTIMAL_INACCURATE and design.duals == {"k_max": 1.0}
+    assert design.solve_time == pytest.approx(0.6, rel=1e-12)
+    failed = nlp.solve(problem, starts=[(30.0, 0.1)])
+    assert failed.status == st.SOLVER_ERROR and math.isnan(failed.rate)
 
 
 def test_nlp_rejects_bad_starts():

@@ -14,8 +14,8 @@ SMALL = {
     "exoskeleton": [{"segment": "thigh", "mass": 2.6, "position": 0.43}],
     "task": {"kind": "gait", "speed": 0.31, "n_samples": 200, "objectives": ["peak_torque", "step_energy"],
              "pareto": {"points": 4}},
-    # 0.5 m/s is not in seed 001's Table 3: that case must fail alone, with its reason
-    "sweep": {"task.speed": [0.31, 0.5], "task.spring.mode": ["free", "catalogue"]},
+    # a 0.5 A current limit cannot move the leg: those cases must fail alone, with their reason
+    "sweep": {"task.motor.current_limit": [8.0, 0.5], "task.spring.mode": ["free", "catalogue"]},
 }
 
 
@@ -33,7 +33,8 @@ def test_tables_and_manifest_are_written(study_run):
     assert code == 1  # some cases failed
     cases = pd.read_csv(out / "cases.csv")
     assert list(cases["status"]) == ["ok", "ok", "failed", "failed"]
-    assert cases.loc[2, "reason"].startswith("ValueError: no Table 3 gait for speed 0.5")
+    assert cases.loc[2, "reason"].startswith("InfeasibleSetup: no design meets the limits: the rigid drive needs")
+    assert "0.5 A current limit" in cases.loc[2, "reason"]
     pareto = pd.read_parquet(out / "pareto.parquet")
     pd.testing.assert_frame_equal(pareto, pd.read_csv(out / "pareto.csv"), check_dtype=False)
     free = pareto[pareto["mode"] == "free"]
@@ -45,7 +46,7 @@ def test_tables_and_manifest_are_written(study_run):
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status_counts"] == {"ok": 2, "failed": 2}
     assert manifest["versions"]["cvxpy"] and manifest["config_hash"]
-    profile = pd.read_csv(out / "profiles" / "000-speed=0.31-mode=free.csv")
+    profile = pd.read_csv(out / "profiles" / "000-current_limit=8.0-mode=free.csv")
     assert len(profile) == 200 and {"tau_joint", "tau_motor_spring", "power_rigid"} <= set(profile.columns)
 
 
@@ -60,7 +61,7 @@ def test_spring_lowers_every_objective_against_the_rigid_drive(study_run):
 def test_resume_keeps_finished_cases(study_run):
     _, cfg, out = study_run
     before = pd.read_csv(out / "cases.csv")
-    (out / "cases" / "001-speed=0.31-mode=catalogue.json").unlink()  # as if killed before it finished
+    (out / "cases" / "001-current_limit=8.0-mode=catalogue.json").unlink()  # as if killed before it finished
     main(["run", str(cfg), "--out", str(out.parent), "--quiet", "--resume"])
     after = pd.read_csv(out / "cases.csv")
     # the case that was kept was not recomputed (same wall time); the removed one was redone

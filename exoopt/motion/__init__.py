@@ -1,6 +1,6 @@
 """Joint motions: sampled trajectories, Fourier gait, measured profiles and limit margins."""
 
-from .fourier import PENZLIN_2021_TABLE3, FourierSeries, fourier_motion, seed_gait
+from .fourier import PENZLIN_2021_TABLE3, FourierSeries, fourier_motion, gait_at_speed, seed_gait
 from .limits import rom_margin, speed_margin
 from .measured import (
     VALUE_UNITS,
@@ -21,6 +21,7 @@ __all__ = [
     "MeasuredCycle",
     "Unit",
     "fourier_motion",
+    "gait_at_speed",
     "load_cycle_csv",
     "motion_from_velocity",
     "periodic_grid",

@@ -217,3 +217,46 @@ def seed_gait(speed: float, n_samples: int = 500) -> JointMotion:
         },
         n_samples,
     )
+
+
+def gait_at_speed(speed: float, n_samples: int = 500, extrapolate: bool = False) -> JointMotion:
+    """Seed 001 gait at any speed, blended between the two nearest Table 3 speeds.
+
+    At a Table 3 speed this is :func:`seed_gait`. Between two table speeds
+    ``v_a < v < v_b`` each joint angle is the linear blend, at equal *phase*
+    of the cycle, of the two table gaits, ``q = (1 - l) q_a + l q_b`` with
+    ``l = (v - v_a) / (v_b - v_a)``, and the cycle time is blended alike
+    (a Fourier series keeps its coefficients when its period is rescaled, so
+    both stay analytic). Outside 0.19-0.42 m/s the same formula extrapolates
+    from the two nearest speeds, only with ``extrapolate=True``.
+
+    Parameters
+    ----------
+    speed : float
+        Gait speed [m/s].
+    n_samples : int
+        Samples per cycle.
+    extrapolate : bool
+        Allow speeds outside the table's range.
+    """
+    speeds = sorted(PENZLIN_2021_TABLE3)
+    if speed in PENZLIN_2021_TABLE3:
+        return seed_gait(speed, n_samples)
+    if not speeds[0] <= speed <= speeds[-1] and not extrapolate:
+        raise ValueError(f"gait speed {speed} m/s is outside seed 001's Table 3 ({speeds[0]}-{speeds[-1]} m/s); "
+                         "extrapolation must be asked for explicitly")
+    hi = min(max(1, int(np.searchsorted(speeds, speed))), len(speeds) - 1)
+    va, vb = speeds[hi - 1], speeds[hi]
+    lam = (speed - va) / (vb - va)
+    ga, gb = PENZLIN_2021_TABLE3[va], PENZLIN_2021_TABLE3[vb]
+    period = (1 - lam) * ga["hip"].period + lam * gb["hip"].period
+    if not period > 0:
+        raise ValueError(f"extrapolated cycle time at {speed} m/s is not positive ({period:.3f} s)")
+    t = periodic_grid(period, n_samples)
+    cols = []
+    for shift in (0.0, period / 2):
+        for joint in ("hip", "knee"):
+            a, b = (FourierSeries(g[joint].c0, g[joint].c, g[joint].cp, period).shifted(shift) for g in (ga, gb))
+            cols.append([(1 - lam) * x + lam * y for x, y in zip(a.evaluate(t), b.evaluate(t))])
+    q, qd, qdd = (np.column_stack([c[i] for c in cols]) for i in range(3))
+    return JointMotion(t, q, qd, qdd, ("hip_r", "knee_r", "hip_l", "knee_l"), period)

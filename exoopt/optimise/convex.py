@@ -18,10 +18,15 @@ objective       definition                            class        solver
 ``step_energy``  ``sum_j w_j max(P_j, 0)`` [J]         SOCP         Clarabel
 ==============  ====================================  ===========  ========
 
-(``rms_torque`` is solved as its mean square, a QP, and reported as the root;
-problems with several cases combined by ``"worst"`` or with epsilon
-constraints on a non-linear objective become SOCPs and go to Clarabel).  RMS
-electrical power is not convex; see :mod:`exoopt.optimise.nlp`.
+``rms_torque`` is solved as its mean square (a QP) and reported as the
+root; if OSQP does not reach ``optimal`` the problem is re-solved with
+Clarabel.  Problems with several cases combined by ``"worst"`` or with
+epsilon constraints go to Clarabel (SOCPs; OSQP's ADMM converges too slowly
+with many active constraints).  The power cones are written with only
+``(k, s)`` and the epigraph variables (see ``SpringProblem._power_below``),
+and current / peak-torque rows are reduced to the samples that can be
+extreme (:func:`extreme_samples`), both exactly.  RMS electrical power is
+not convex; see :mod:`exoopt.optimise.nlp`.
 
 Constraints: ``k_min <= k <= k_max``; spring deflection ``|phi_j - phi0| <=
 d_max`` written as ``|k phi_j - s| <= d_max k`` (linear; only the extreme
@@ -31,6 +36,10 @@ on other objectives (Pareto fronts); optionally a fixed catalogue rate
 ``k == k_fixed``.  Each combination of (objective, epsilon-constrained
 objectives, fixed rate or not) is compiled once with cvxpy parameters
 (DPP), so re-solving with new ``eps`` or ``k_fixed`` values reuses it.
+
+A zero rate (``k < RATE_ZERO_TOL``) means the spring is disengaged; the
+deflection constraint then forces ``s = 0`` and the balance point is
+undefined (reported as NaN).
 """
 
 from __future__ import annotations
@@ -38,7 +47,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import cvxpy as cp
@@ -56,6 +65,8 @@ __all__ = [
     "LoadCase",
     "SpringDesign",
     "SpringProblem",
+    "binding_duals",
+    "extreme_samples",
 ]
 
 CONVEX_OBJECTIVES = ("peak_torque", "rms_torque", "peak_power", "step_energy")
@@ -297,17 +308,15 @@ class SpringProblem:
         -------
         float
         """
+        if kind not in ("sum", "rms", "margin"):
+            raise ValueError(f"kind must be 'sum', 'rms' or 'margin', got {kind!r}")
         v = np.asarray(values, dtype=float)
         if kind == "margin":
             return float(np.min(v))
         if self.combine == "worst":
             return float(np.max(v))
         cw = np.asarray(self.case_weights)
-        if kind == "rms":
-            return float(np.sqrt(cw @ v**2))
-        if kind == "sum":
-            return float(cw @ v)
-        raise ValueError(f"kind must be 'sum', 'rms' or 'margin', got {kind!r}")
+        return float(np.sqrt(cw @ v**2)) if kind == "rms" else float(cw @ v)
 
     def spring(self, rate: float, balance_point: float) -> ParallelSpring | None:
         """The spring of a design; ``None`` if ``rate < RATE_ZERO_TOL``."""
@@ -332,8 +341,9 @@ class SpringProblem:
         Returns
         -------
         dict of str to float
-            Per-case metrics combined with :meth:`combine_values` (margins:
-            the smallest over the cases; NaN without a spring).
+            The keys of :func:`exoopt.metrics.drive_metrics`, per-case values
+            combined with :meth:`combine_values` (margins: the smallest over
+            the cases; spring margins NaN without a spring).
         """
         spring = self.spring(rate, balance_point)
         per_case = [

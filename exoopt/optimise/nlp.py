@@ -24,7 +24,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import casadi as ca
-import numpy as np
 
 from exoopt.metrics import drive_signals, rms
 from exoopt.optimise import status as st
@@ -136,11 +135,11 @@ def solve(
         status, result, elapsed = _run(compiled, k0, s0)
         total += elapsed
         first_status = first_status or status
-        if result is not None and (best is None or result[2] < best[2]):
-            best = (status, *result)
+        if result is not None and (best is None or result[2] < best[1][2]):
+            best = (status, result)
     if best is None:
         return SpringDesign(math.nan, math.nan, objective, math.nan, first_status, "IPOPT", total, {}, eps)
-    status, k, s, value, duals = best
+    status, (k, s, value, duals) = best
     k_rate, balance = SpringProblem.design_from_ks(float(rate) if rate is not None else k, s)
     return SpringDesign(k_rate, balance, objective, value, status, "IPOPT", total, duals, eps)
 

@@ -126,7 +126,7 @@ def _set_dotted(data: dict, dotted: str, value: Any, source: str) -> None:
     node[parts[-1]] = value
 
 
-def expand(raw: dict, source: str) -> list[tuple[dict[str, Any], Study]]:
+def expand(raw: dict, source: str, context: dict | None = None) -> list[tuple[dict[str, Any], Study]]:
     """All cases of a study: (sweep values, validated case config), cartesian product."""
     sweep = raw.get("sweep") or {}
     if not isinstance(sweep, dict):
@@ -140,7 +140,7 @@ def expand(raw: dict, source: str) -> list[tuple[dict[str, Any], Study]]:
         data["sweep"] = {}
         where = source + (" [case " + ", ".join(f"{k}={v!r}" for k, v in zip(keys, combo)) + "]" if keys else "")
         try:
-            cases.append((dict(zip(keys, combo)), Study.model_validate(data)))
+            cases.append((dict(zip(keys, combo)), Study.model_validate(data, context=context)))
         except ValidationError as e:
             raise ConfigError(_format(e, where)) from None
     return cases
@@ -158,8 +158,9 @@ def load_study(path: str | Path) -> tuple[Study, list[tuple[dict[str, Any], Stud
         raise ConfigError(f"{path}:{mark.line + 1}:{mark.column + 1}: YAML syntax error: {e.problem}") from None
     if not isinstance(raw, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level, got {type(raw).__name__}")
+    context = {"base_dir": path.parent}
     try:
-        study = Study.model_validate(raw)
+        study = Study.model_validate(raw, context=context)
     except ValidationError as e:
         raise ConfigError(_format(e, str(path))) from None
-    return study, expand(raw, str(path))
+    return study, expand(raw, str(path), context)

@@ -8,11 +8,15 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, field_validator, model_validator
+from pathlib import Path
+
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from ...actuators.geared_motor import GearedMotor
 from ...actuators.parallel_spring import motor_torque
 from ...metrics import quadrature_weights
+from ...motion.files import read_angle_table
+from ...motion.fourier import PENZLIN_2021_TABLE3
 from ...optimise import nlp
 from ...optimise import status as st
 from ...optimise.convex import CONVEX_OBJECTIVES, LoadCase, SpringDesign, SpringProblem
@@ -57,11 +61,44 @@ class ParetoConfig(Strict):
     points: int = Field(12, ge=2, le=200, description="points per two-objective front")
 
 
+class MotionFile(Strict):
+    """A measured gait cycle: CSV (header row) or OpenSim .sto/.mot, units stated by the user."""
+
+    path: str = Field(description="file path, relative to the config file's folder (stored resolved)")
+    time_column: str = "time"
+    time_unit: Literal["s", "percent"] = Field(description="time in seconds or percent of the cycle")
+    cycle_time: float = Field(gt=0, description="duration of the cycle [s]")
+    angle_unit: Literal["rad", "deg"]
+    columns: dict[str, str] = Field(description="hip and knee: column names of their flexion angles")
+    n_harmonics: int = Field(8, ge=1, le=50, description="Fourier harmonics fitted to the samples")
+
+    @field_validator("path")
+    @classmethod
+    def _resolve(cls, v: str, info: ValidationInfo) -> str:
+        p = Path(v)
+        base = Path((info.context or {}).get("base_dir", "."))
+        return str((p if p.is_absolute() else base / p).resolve())
+
+    @model_validator(mode="after")
+    def _readable(self):
+        if set(self.columns) != {"hip", "knee"}:
+            raise ValueError(f"columns must name exactly 'hip' and 'knee', got {sorted(self.columns)}")
+        time, _ = read_angle_table(self.path, self.time_column, self.columns, self.angle_unit)
+        span = (time[-1] - time[0]) * (self.cycle_time / 100 if self.time_unit == "percent" else 1.0)
+        if span >= self.cycle_time:
+            raise ValueError(f"{self.path}: the samples span {span:.3f} s, not less than cycle_time "
+                             f"{self.cycle_time} s")
+        return self
+
+
 class GaitTask(Strict):
     kind: Literal["gait"]
     model: Literal["swing_leg", "two_leg"] = Field(
         "swing_leg", description="swing_leg: hip pinned, leg moved by the drive all cycle; two_leg: HAT + GRF split")
-    speed: float = Field(description="gait speed [m/s]; seed 001 Table 3 has 0.19, 0.31, 0.42")
+    speed: float = Field(gt=0, description="gait speed [m/s]; seed 001 Table 3 has 0.19, 0.31, 0.42, "
+                                           "blended in between; a label only with a motion_file")
+    allow_extrapolation: bool = Field(False, description="allow speeds outside Table 3's 0.19-0.42 m/s")
+    motion_file: MotionFile | None = None
     n_samples: int = Field(500, ge=20, le=100_000, description="samples per gait cycle")
     joint: Literal["hip", "knee"] = "hip"
     motor: MotorConfig = MotorConfig()
@@ -74,7 +111,15 @@ class GaitTask(Strict):
     def _objectives(self):
         if len(set(self.objectives)) != len(self.objectives) or not self.objectives:
             raise ValueError("objectives must be a non-empty list without repeats")
+        lo, hi = min(PENZLIN_2021_TABLE3), max(PENZLIN_2021_TABLE3)
+        if self.motion_file is None and not lo <= self.speed <= hi and not self.allow_extrapolation:
+            raise ValueError(f"speed {self.speed} m/s is outside seed 001's Table 3 gaits ({lo}-{hi} m/s); "
+                             "set allow_extrapolation: true to extrapolate, or give a motion_file")
         return self
+
+
+class InfeasibleSetup(ValueError):
+    """No design of the case meets its limits; the message names the limit."""
 
 
 def _solve(problem: SpringProblem, objective: str, rate: float | None = None) -> SpringDesign:
@@ -85,15 +130,20 @@ def _solve(problem: SpringProblem, objective: str, rate: float | None = None) ->
 
 
 def _designs(problem: SpringProblem, task: GaitTask) -> list[tuple[str, SpringDesign]]:
-    """(set, design) pairs: single optima and pairwise fronts (free) or per catalogue spring."""
+    """(set, design) pairs: single optima and pairwise fronts (free) or per catalogue spring.
+
+    A front is built only between objectives whose optima exist (an infeasible
+    set-up has none, and is reported by :func:`run`)."""
     if task.spring.mode == "none":
         return []
     if task.spring.mode == "catalogue":
         return [(f"catalogue {k:g}", _solve(problem, obj, rate=k))
                 for k in task.spring.catalogue for obj in task.objectives]
-    out = [("optimum", _solve(problem, obj)) for obj in task.objectives]
+    optima = {obj: _solve(problem, obj) for obj in task.objectives}
+    out = [("optimum", d) for d in optima.values()]
     for a, b in itertools.combinations(task.objectives, 2):
-        out += [(f"front {a} vs {b}", d) for d in epsilon_front(problem, a, b, task.pareto.points)]
+        if st.is_success(optima[a].status) and st.is_success(optima[b].status):
+            out += [(f"front {a} vs {b}", d) for d in epsilon_front(problem, a, b, task.pareto.points)]
     return out
 
 
@@ -116,8 +166,11 @@ def run(study: Study) -> CaseResult:
                             enforce_current_limit=task.enforce_current_limit)
     rigid = problem.evaluate(0.0, math.nan)
     pairs = _designs(problem, task)
+    # the rigid drive is a design too: feasible only if it meets the current limit
+    rigid_ok = not task.enforce_current_limit or rigid["current_margin"] >= 0
     rigid_row = pd.DataFrame([{"set": "rigid", "objective": "none", "rate": 0.0, "balance_point": math.nan,
-                               **rigid, "status": st.OPTIMAL, "solver": "none", "solve_time": 0.0}])
+                               **rigid, "status": st.OPTIMAL if rigid_ok else st.INFEASIBLE,
+                               "solver": "none", "solve_time": 0.0}])
     table = pd.concat([rigid_row, design_table(problem, [d for _, d in pairs]).assign(
         set=[name for name, _ in pairs])], ignore_index=True)
     objectives = list(task.objectives)
@@ -126,6 +179,12 @@ def run(study: Study) -> CaseResult:
     summary: dict = {"period_s": load.period, "peak_tau_joint": float(np.abs(load.tau_joint).max()),
                      **{f"rigid_{o}": rigid[o] for o in objectives}}
     ok = table[table["status"].map(st.is_success)]
+    if ok.empty:
+        raise InfeasibleSetup(
+            f"no design meets the limits: the rigid drive needs {rigid['peak_current']:.2f} A against the "
+            f"{task.motor.current_limit:g} A current limit, and every spring design was "
+            f"{sorted(set(table['status']) - {st.OPTIMAL})} (spring mode {task.spring.mode!r}, max deflection "
+            f"{task.spring.max_deflection:g} rad)")
     for o in objectives:
         best = ok.loc[ok[o].idxmin()]
         summary.update({f"best_{o}": best[o], f"best_{o}_rate": best["rate"],

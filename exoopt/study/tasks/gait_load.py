@@ -10,7 +10,9 @@ import numpy as np
 from ...anthropometry import Segment, Subject
 from ...dynamics.gait import swing_leg_tree, two_leg_torques, two_leg_tree
 from ...dynamics.numeric import inverse_dynamics_samples
-from ...motion.fourier import seed_gait
+from ...motion.files import cycle_from_table, read_angle_table
+from ...motion.fourier import gait_at_speed
+from ...motion.trajectory import JointMotion
 
 if TYPE_CHECKING:
     from ..config import Study
@@ -49,10 +51,27 @@ def leg_segments(study: Study) -> tuple[Segment, Segment, Segment]:
     return parts["thigh"], parts["shank"], subject.hat()
 
 
+def _motion(study: Study) -> JointMotion:
+    """Both legs' hip and knee: seed 001 Table 3 at the speed, or the measured cycle of the motion file.
+
+    From a file, the left leg is the right leg half a cycle later (``n_samples // 2`` samples).
+    """
+    task = study.task
+    if task.motion_file is None:
+        return gait_at_speed(task.speed, task.n_samples, extrapolate=task.allow_extrapolation)
+    f = task.motion_file
+    time, angles = read_angle_table(f.path, f.time_column, f.columns, f.angle_unit)
+    right = cycle_from_table(time, {"hip_r": angles["hip"], "knee_r": angles["knee"]}, f.cycle_time,
+                             f.time_unit, task.n_samples, f.n_harmonics)
+    half = task.n_samples // 2
+    q, qd, qdd = (np.hstack([a, np.roll(a, -half, axis=0)]) for a in (right.q, right.qd, right.qdd))
+    return JointMotion(right.t, q, qd, qdd, ("hip_r", "knee_r", "hip_l", "knee_l"), right.period)
+
+
 def gait_load(study: Study) -> JointLoad:
     """The studied joint (right leg) over one cycle of the seed 001 gait at the case's speed."""
     task = study.task
-    motion = seed_gait(task.speed, task.n_samples)
+    motion = _motion(study)
     thigh, shank, hat = leg_segments(study)
     j = 0 if task.joint == "hip" else 1
     if task.model == "swing_leg":

@@ -44,7 +44,10 @@ undefined (reported as NaN).
 
 from __future__ import annotations
 
+import functools
 import math
+import os
+import sys
 import time
 import warnings
 from collections.abc import Mapping
@@ -575,9 +578,29 @@ class SpringProblem:
         return {f"eps_{key}": self._combine_expr(exprs) <= eps}, aux
 
 
+@functools.cache
+def _silence_highs_banner() -> None:
+    """HiGHS writes a licence banner to the process's stdout (from C++) the first time
+    a solver object is built, before cvxpy can switch its output off; build that first
+    one with stdout pointed at /dev/null, so quiet runs stay quiet."""
+    import highspy
+
+    sys.stdout.flush()
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+
+
 def _run(problem: cp.Problem, solver: str) -> tuple[str, float]:
     """Solve; return (status, wall time [s]).  cvxpy's inaccuracy warning is
     silenced because the status ``optimal_inaccurate`` carries it."""
+    if solver == "HIGHS":
+        _silence_highs_banner()
     start = time.perf_counter()
     try:
         with warnings.catch_warnings():

@@ -8,7 +8,9 @@ argument), the fastest feasible sit-to-stand for the drives (TOPP-RA) with the
 limit that binds, and the duration / energy / peak-torque front.
 
 ``squat_timing``: the quintic squat-to-stand of seed 000 Section 2.2 (all
-three joints, default 1 s), its fastest feasible timing and the same front.
+three joints, default 1 s), its fastest feasible timing, the same front and
+the predictive squat (trapezoidal direct collocation, minimum squared drive
+torque) at the same movement time.
 
 Both legs are lumped (seed 001 Fig. 8), so each joint is moved by two
 identical drives that share its torque. Exoskeleton parts on the thigh and
@@ -32,8 +34,8 @@ from ...motion.quintic import quintic_coefficients
 from ...motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, sit_to_stand_motion
 from ...motion.trajectory import JointMotion
 from ...optimise import status as st
-from ...optimise.timing import (Drive, FunctionPath, TimeOptimal, TimingProblem, scaled_path, sit_to_stand_family,
-                                time_optimal, timing_front)
+from ...optimise.timing import (Drive, FunctionPath, TimeOptimal, TimingProblem, flag_pareto, motion_metrics,
+                                predictive_motion, scaled_path, sit_to_stand_family, time_optimal, timing_front)
 from ..base import CaseResult, Strict
 from .gait import MotorConfig
 
@@ -107,6 +109,9 @@ class SquatTimingTask(Strict):
     topp_gridpoints: int = Field(100, ge=10, le=5000)
     drives: DriveSection = DriveSection()
     timing: TimingConfig = TimingConfig()
+    predictive: bool = Field(True, description="also solve the predictive squat by direct collocation")
+    predictive_intervals: int = Field(50, ge=4, le=1000, description="trapezoidal mesh intervals")
+    cog_margin: float = Field(0.1, gt=0, description="predictive: COG within +-margin of the standing COG [m]")
 
     @field_validator("timing")
     @classmethod
@@ -223,6 +228,33 @@ def squat_path(model: TriplePendulum, task: SquatTimingTask) -> FunctionPath:
     return FunctionPath(evaluate, (0.0, task.duration), JOINTS)
 
 
+#: Range of motion for the predictive squat [rad]: seed 001's knee and hip end
+#: stops (knee 0-2.1, hip -0.3-1.8); the ankle's -0.35-0.9 rad is assumed.
+SQUAT_ROM = {"ankle": (-0.35, 0.9), "knee": (0.0, 2.1), "hip": (-0.3, 1.8)}
+
+
+def _predictive(model, path, drives, forces, task, rows) -> dict:
+    """Collocation row (minimum integrated squared drive torque) added to ``rows``; summary fields.
+
+    The collocation drives the ankle as well (seed 000's third actuator, same
+    motor): with the feet fixed, an undriven ankle would let the floor supply
+    any ankle torque. Its row is evaluated with the knee and hip drives only,
+    like the other rows, so it sits on the same front.
+    """
+    ends = path(np.array(path.path_interval))
+    ankle = Drive("ankle", drives[0].motor, count=2)
+    x_end = float(cog_x(model, ends[1:])[0])
+    res = predictive_motion(model.tree(), [ankle, *drives], ends[0], ends[1], task.duration,
+                            task.predictive_intervals, forces, "torque_squared", SQUAT_ROM,
+                            (x_end - task.cog_margin, x_end + task.cog_margin))
+    rows.append({"source": "collocation", "objective": "torque_squared", "status": res.status,
+                 **motion_metrics(model.tree(), res.motion, drives, forces)})
+    flag_pareto(rows)
+    ok = st.is_success(res.status)
+    return {"predictive_status": res.status, "predictive_torque_squared": res.objective if ok else float("nan"),
+            "predictive_seconds": res.solve_seconds, "predictive_energy_J": rows[-1]["energy"] if ok else float("nan")}
+
+
 def run_squat(study) -> CaseResult:
     """One squat-to-stand timing case: reference torques, fastest timing, timing front."""
     task = study.task
@@ -236,8 +268,11 @@ def run_squat(study) -> CaseResult:
     motion = JointMotion(s, q, qs, qss, JOINTS)
     peaks, tau = _peaks(model, motion, crutch_n, mass)
     summary = {"crutch_force_N": crutch_n, "squat_ankle_rad": float(q[0, 0]), **peaks}
-    timing, rows, _ = _timing(model, path, _drives(task.drives), forces, task, scaled_path(path), mass)
+    drives = _drives(task.drives)
+    timing, rows, _ = _timing(model, path, drives, forces, task, scaled_path(path), mass)
     summary.update(timing)
+    if task.predictive:
+        summary.update(_predictive(model, path, drives, forces, task, rows))
     profile = pd.DataFrame({"t_s": s, **{f"{j}_rad": q[:, i] for i, j in enumerate(JOINTS)},
                             **{f"{j}_torque_per_leg_Nm": tau[:, i] for i, j in enumerate(JOINTS)}})
     return CaseResult(summary=summary, pareto=rows, profile=profile)

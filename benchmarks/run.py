@@ -3,7 +3,8 @@
 Usage: ``make bench`` (or ``python benchmarks/run.py [name ...]``). Machines are
 shared and noisy: read the ratios, not the absolute times. Each module in
 ``MODULES`` exposes ``bench() -> list[dict]`` with keys name, seconds,
-baseline, baseline_seconds, note.
+baseline_seconds, note, and optionally baseline (what the baseline is, when the
+note does not say).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ def main(argv: list[str]) -> int:
     for name in chosen:
         for row in importlib.import_module(name).bench():
             ratio = row["baseline_seconds"] / row["seconds"]
-            print(f"{row['name']}\n    {row['seconds'] * 1e3:10.2f} ms   vs {row['baseline']}: "
+            print(f"{row['name']}\n    {row['seconds'] * 1e3:10.2f} ms   vs {row.get('baseline', 'baseline')}: "
                   f"{row['baseline_seconds'] * 1e3:.2f} ms   (baseline / exoopt = {ratio:.1f}x)\n"
                   f"    {row['note']}")
     return 0

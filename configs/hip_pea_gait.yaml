@@ -31,7 +31,7 @@ task:
     efficiency: 1.0
     current_limit: 8.0
     speed_limit: 4.4
-    viscous_friction: 0.0   # seed's 1.6 N m s/rad was a controller-design figure, not measured
+    viscous_friction: 1.6   # seed 001 Section 3.2: linearised gearbox friction at rated operation
   spring:
     mode: free
     rate_bounds: [0.0, 200.0]

@@ -42,7 +42,8 @@ def _setup():
     from exoopt.anthropometry import Subject
     from exoopt.dynamics.sit_to_stand import crutch_force, from_subject
     from exoopt.motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, sit_to_stand_motion
-    from exoopt.optimise.timing import Drive, FunctionPath
+    from exoopt.optimise.drives import Drive
+    from exoopt.optimise.topp import FunctionPath
 
     model = from_subject(Subject(1.78, 62.0, "male"))
     params = SEED001_REPRESENTATIVE.simplified
@@ -61,7 +62,8 @@ def bench(repeat: int = 15) -> list[dict]:
     import toppra.constraint as tc
 
     from exoopt.dynamics.numeric import inverse_dynamics_samples
-    from exoopt.optimise.timing import TimingProblem, scaled_path, time_optimal
+    from exoopt.optimise.timing import TimingProblem, scaled_path
+    from exoopt.optimise.topp import time_optimal
 
     model, path, drives, forces = _setup()
     tree = model.tree()
@@ -127,7 +129,8 @@ def _collocation_row() -> dict:
     from exoopt.anthropometry import Subject
     from exoopt.dynamics.sit_to_stand import cog_x, crutch_force, from_subject
     from exoopt.motion.sit_to_stand import JOINTS, ankle_for_cog
-    from exoopt.optimise.timing import Drive, predictive_motion
+    from exoopt.optimise.collocation import predictive_motion
+    from exoopt.optimise.drives import Drive
 
     model = from_subject(Subject(1.75, 60.0, "male"))
     end = np.array([0.0, 0.0, 0.279])

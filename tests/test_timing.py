@@ -24,8 +24,9 @@ from exoopt.dynamics.sit_to_stand import crutch_force, from_subject, joint_torqu
 from exoopt.dynamics.tree import Body, PlanarTree
 from exoopt.motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, sit_to_stand_motion
 from exoopt.optimise import status as st
-from exoopt.optimise.timing import (Drive, FunctionPath, TimingProblem, limit_utilisation, motion_metrics,
-                                    scaled_path, sit_to_stand_family, time_optimal, timing_front)
+from exoopt.optimise.drives import Drive, limit_utilisation, motion_metrics
+from exoopt.optimise.timing import TimingProblem, flag_pareto, scaled_path, sit_to_stand_family, timing_front
+from exoopt.optimise.topp import FunctionPath, time_optimal
 
 DISCRETISATION = 0.01  # relative overshoot allowed between TOPP-RA gridpoints (see module docstring)
 MASS = 62.0
@@ -110,6 +111,18 @@ def test_toppra_reports_a_posture_the_drives_cannot_hold():
     assert "cannot hold the posture" in res.reason and "'knee'" in res.reason
     with pytest.raises(ValueError, match="no time-optimal motion"):
         res.motion()
+
+
+def test_flag_pareto_ignores_failed_rows_and_keeps_ties():
+    def row(status, *values):
+        return {"status": status, **dict(zip(("duration", "energy", "peak_torque"), values))}
+    rows = [row("optimal", 1.0, 5.0, 3.0), row("optimal", 1.0, 5.0, 3.0),  # tie: neither dominates
+            row("optimal_inaccurate", 2.0, 5.0, 3.0),                     # dominated
+            row("infeasible", 0.0, 0.0, 0.0),                             # failed: dominates nothing
+            row("optimal", 2.0, 4.0, 3.0), row("optimal", 1.0, math.nan, 1.0)]
+    assert flag_pareto(rows) is rows
+    assert [r["pareto"] for r in rows] == [True, True, False, False, True, False]
+    assert flag_pareto([]) == []
 
 
 def test_toppra_is_the_fast_end_of_the_timing_front():
@@ -235,7 +248,7 @@ def test_predictive_squat_by_collocation_converges_under_mesh_refinement():
     """3-joint squat-to-stand, trapezoidal collocation: constraints hold, refining 50 -> 100 changes < 1 %."""
     from exoopt.dynamics.sit_to_stand import cog_x
     from exoopt.motion.sit_to_stand import ankle_for_cog
-    from exoopt.optimise.timing import predictive_motion
+    from exoopt.optimise.collocation import predictive_motion
 
     model = from_subject(Subject(1.75, 60.0, "male"))
     end = np.array([0.0, 0.0, 0.279])

@@ -34,8 +34,10 @@ from ...motion.quintic import quintic_coefficients
 from ...motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, sit_to_stand_motion
 from ...motion.trajectory import JointMotion
 from ...optimise import status as st
-from ...optimise.timing import (Drive, FunctionPath, TimeOptimal, TimingProblem, flag_pareto, motion_metrics,
-                                predictive_motion, scaled_path, sit_to_stand_family, time_optimal, timing_front)
+from ...optimise.collocation import predictive_motion
+from ...optimise.drives import Drive, motion_metrics
+from ...optimise.timing import TimingProblem, flag_pareto, scaled_path, sit_to_stand_family, timing_front
+from ...optimise.topp import FunctionPath, TimeOptimal, time_optimal
 from ..base import CaseResult, Strict
 from .gait import MotorConfig
 

@@ -10,13 +10,14 @@ from typing import Annotated, Union
 
 from pydantic import Field
 
-from . import gait, sit_to_stand
+from . import gait, hydraulic, sit_to_stand
 
 #: kind -> (config class, case function)
 TASKS = {
     "gait": (gait.GaitTask, gait.run),
     "sit_to_stand": (sit_to_stand.SitToStandTask, sit_to_stand.run),
     "squat_timing": (sit_to_stand.SquatTimingTask, sit_to_stand.run_squat),
+    "hydraulic_squat": (hydraulic.HydraulicSquatTask, hydraulic.run),
 }
 
 Task = Annotated[Union[tuple(cls for cls, _ in TASKS.values())], Field(discriminator="kind")]

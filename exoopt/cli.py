@@ -1,4 +1,4 @@
-"""Command line: ``exoopt run CONFIG [--out DIR] [--resume]`` and ``exoopt check CONFIG``.
+"""Command line: ``exoopt run CONFIG``, ``exoopt check CONFIG``, ``exoopt report DIR``.
 
 Exit status: 0 all cases ok; 1 some cases failed or timed out (recorded in the
 tables); 2 invalid configuration (nothing was run or written).
@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .study.config import ConfigError, load_study
 
@@ -23,10 +24,19 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: serial)")
     run.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler")
     run.add_argument("--case-timeout", type=float, metavar="SECONDS", help="per-case time limit")
+    run.add_argument("--no-report", action="store_true", help="skip report.md/.html and the plots")
     check = sub.add_parser("check", help="validate a study without running it")
     check.add_argument("config")
+    rep = sub.add_parser("report", help="write report.md/.html, plots/ and tables/ of a results folder")
+    rep.add_argument("results_dir")
     args = parser.parse_args(argv)
     try:
+        if args.command == "report":
+            from .report import build_report
+
+            files = build_report(Path(args.results_dir))
+            print(f"{args.results_dir}: {len(files)} report files")
+            return 0
         if args.command == "check":
             _, cases = load_study(args.config)
             print(f"{args.config}: ok, {len(cases)} cases")
@@ -34,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         from .study.runner import run_study
 
         failed = run_study(args.config, args.out, resume=args.resume, quiet=args.quiet, workers=args.workers,
-                           dask=args.dask, case_timeout=args.case_timeout)
+                           dask=args.dask, case_timeout=args.case_timeout, report=not args.no_report)
         return 1 if failed else 0
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -96,7 +96,7 @@ def _case(tmp_path, **task):
 
 
 def test_timeout_is_recorded_with_its_reason(tmp_path):
-    case = _case(tmp_path, n_samples=3000, pareto={"points": 50})
+    case = _case(tmp_path, n_samples=3000, objectives=["peak_torque", "rms_power"], pareto={"points": 50})
     out = execute_case(_job(tmp_path, case, timeout=0.2))
     assert out.record["summary"]["status"] == "timeout"
     assert "time limit of 0.2 s" in out.record["summary"]["reason"]

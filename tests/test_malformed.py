@@ -107,7 +107,7 @@ def test_corpus(tmp_path, capsys, name, config, motion_text, expected):
         load_study(cfg)
     assert str(cfg) in str(err.value)
     out = tmp_path / "results"
-    assert main(["run", str(cfg), "--out", str(out), "--quiet"]) == 2
+    assert main(["run", str(cfg), "--out", str(out), "--quiet", "--no-report"]) == 2
     assert "error: " in capsys.readouterr().err
     assert not out.exists()
 

@@ -24,7 +24,7 @@ def study_run(tmp_path_factory):
     root = tmp_path_factory.mktemp("study")
     cfg = root / "small.yaml"
     cfg.write_text(yaml.safe_dump(SMALL))
-    code = main(["run", str(cfg), "--out", str(root / "results"), "--quiet"])
+    code = main(["run", str(cfg), "--out", str(root / "results"), "--quiet", "--no-report"])
     return code, cfg, root / "results" / "small_gait"
 
 
@@ -62,7 +62,7 @@ def test_resume_keeps_finished_cases(study_run):
     _, cfg, out = study_run
     before = pd.read_csv(out / "cases.csv")
     (out / "cases" / "001-current_limit=8.0-mode=catalogue.json").unlink()  # as if killed before it finished
-    main(["run", str(cfg), "--out", str(out.parent), "--quiet", "--resume"])
+    main(["run", str(cfg), "--out", str(out.parent), "--quiet", "--resume", "--no-report"])
     after = pd.read_csv(out / "cases.csv")
     # the case that was kept was not recomputed (same wall time); the removed one was redone
     assert after.loc[0, "wall_time_s"] == before.loc[0, "wall_time_s"]

@@ -65,7 +65,7 @@ def _versions() -> dict[str, str | None]:
 
 def run_study(path: str | Path, out_root: str | Path = "results", resume: bool = False,
               quiet: bool = False, workers: int | None = None, dask: str | None = None,
-              case_timeout: float | None = None) -> int:
+              case_timeout: float | None = None, report: bool = False) -> int:
     """Validate and run a study file; return the number of cases that did not succeed.
 
     Parameters
@@ -85,6 +85,8 @@ def run_study(path: str | Path, out_root: str | Path = "results", resume: bool =
         Scheduler address of a Dask cluster (overrides the config's executor).
     case_timeout : float, optional
         Per-case time limit [s] (overrides ``run.case_timeout``).
+    report : bool
+        Also write the report (``report.md``/``.html``, ``plots/``, ``tables/``).
 
     Raises
     ------
@@ -131,6 +133,10 @@ def run_study(path: str | Path, out_root: str | Path = "results", resume: bool =
         "resumed_cases": len(done),
     }
     atomic_write_text(out / "manifest.json", json.dumps(manifest, indent=1))
+    if report:
+        from ..report import build_report
+
+        build_report(out)
     if not quiet:
         print(progress.summary(table, out, len(front)))
     return len(cases) - counts.get("ok", 0)

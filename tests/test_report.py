@@ -1,0 +1,178 @@
+"""Report: every figure of a small gait study and of the generic fallback, tables, HTML in Chromium."""
+
+import json
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from matplotlib.image import imread
+
+from exoopt.cli import main
+from exoopt.report import build_report
+from exoopt.report.figure import DPI, FIGSIZE, STYLE
+from exoopt.report.generic_plots import profile_size
+from exoopt.report.plots import GENERIC, PLOTS
+from exoopt.report.results import load_results
+from exoopt.report.tables import formatters, markdown_table, pareto_table
+from exoopt.report.units import header, unit
+
+TINY = {
+    "study": "tiny_gait",
+    "subject": {"height": 1.8, "mass": 78.0, "sex": "male"},
+    "exoskeleton": [{"segment": "thigh", "mass": 2.6, "position": 0.43}],
+    # three convex objectives: pairwise projections without the (slower) Ipopt fronts
+    "task": {"kind": "gait", "speed": 0.31, "n_samples": 100,
+             "objectives": ["peak_torque", "rms_torque", "step_energy"], "pareto": {"points": 4}},
+    "sweep": {"task.spring.mode": ["free", "catalogue"]},
+}
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+def _build_quietly(results_dir: Path) -> tuple[dict, list]:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        files = build_report(results_dir)
+    return files, caught
+
+
+@pytest.fixture(scope="module")
+def gait(tmp_path_factory):
+    root = tmp_path_factory.mktemp("report")
+    cfg = root / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(TINY))
+    assert main(["run", str(cfg), "--out", str(root), "--quiet", "--no-report"]) == 0
+    out = root / "tiny_gait"
+    files, caught = _build_quietly(out)
+    return out, files, caught
+
+
+@pytest.fixture(scope="module")
+def generic(gait, tmp_path_factory):
+    """The gait folder (with its report) relabelled as a kind without figures of its own."""
+    out = tmp_path_factory.mktemp("generic") / "tiny_gait"
+    shutil.copytree(gait[0], out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["config"]["task"]["kind"] = "unregistered_kind"
+    del manifest["config"]["task"]["objectives"]  # the fallback reads them from the `objective` column
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    files, caught = _build_quietly(out)
+    return out, files, caught
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    height, width = imread(path).shape[:2]
+    return width, height
+
+
+def _expected_size(name: str, results) -> tuple[int, int]:
+    if name.startswith("profile_"):
+        profile = results.profiles[name.removeprefix("profile_")]
+        size = profile_size(len(profile.columns) - 1)
+    else:
+        size = FIGSIZE
+    return round(size[0] * DPI), round(size[1] * DPI)
+
+
+@pytest.mark.parametrize("which", ["gait", "generic"])
+def test_figures_are_written_at_review_size_without_warnings(which, gait, generic):
+    out, files, caught = {"gait": gait, "generic": generic}[which]
+    assert [str(w.message) for w in caught] == []
+    results = load_results(out)
+    pngs = [k for k in files if k.endswith(".png")]
+    assert pngs
+    for k in pngs:
+        svg = files[k].with_suffix(".svg")
+        assert files[k].stat().st_size > 10_000 and svg.stat().st_size > 10_000
+        assert svg.read_text().startswith("<?xml")
+        assert _png_size(files[k]) == _expected_size(Path(k).stem, results), k
+    # only this report's figures are left (the copy had the gait figures)
+    assert sorted(p.name for p in (out / "plots").glob("*.png")) == sorted(Path(k).name for k in pngs)
+
+
+@pytest.mark.parametrize("kind, functions", [("gait", PLOTS["gait"]), ("generic", GENERIC)])
+def test_every_plot_function_draws_and_is_in_the_report(kind, functions, gait, generic):
+    out, files, _ = {"gait": gait, "generic": generic}[kind]
+    results = load_results(out)
+    with warnings.catch_warnings(), matplotlib.rc_context(STYLE):
+        warnings.simplefilter("error")
+        for f in functions:
+            plots = f(results)
+            assert plots, f.__name__
+            for p in plots:
+                assert f"plots/{p.name}.png" in files and p.figure.axes and p.caption
+                assert any(ax.get_xlabel() for ax in p.figure.axes) and p.figure.get_suptitle(), p.name
+
+
+def test_gait_figures_show_what_a_review_needs(gait):
+    out, files, _ = gait
+    names = {Path(k).stem for k in files if k.endswith(".png")}
+    pairs = ("peak_torque-rms_torque", "peak_torque-step_energy", "rms_torque-step_energy")
+    assert {"reductions", "torque_all", "power_all", "torque_angle_all",
+            *(f"pareto_all_{p}" for p in pairs)} <= names
+    assert {f"margins_{c}" for c in pd.read_csv(out / "cases.csv")["case_id"]} <= names
+    results = load_results(out)
+    from exoopt.report.gait_plots import pareto_fronts, torque_angle
+
+    with matplotlib.rc_context(STYLE):
+        fig = pareto_fronts(results)[0].figure
+        labels = [t.get_text() for t in fig.legends[0].get_texts()]
+        assert "rigid drive" in labels and "knee (free)" in labels
+        assert any(t.startswith("catalogue 10.2") for t in labels) and "free spring, dominated" in labels
+        ax = torque_angle(results)[0].figure.axes[0]
+        # the spring line is k (phi0 - phi) of the free knee design (README sign convention)
+        row = results.cases.set_index("mode").loc["free"]
+        line = next(li for li in ax.get_lines() if li.get_label().startswith("free knee spring"))
+        phi, tau = line.get_data()
+        np.testing.assert_allclose(tau, row["knee_rate"] * (row["knee_balance_point"] - phi))
+
+
+def test_report_pages_and_tables(gait):
+    out, files, _ = gait
+    md, page = (out / "report.md").read_text(), (out / "report.html").read_text()
+    pngs = [k for k in files if k.endswith(".png")]
+    assert all(f"]({k})" in md for k in pngs)
+    assert page.count('src="data:image/png;base64,') == len(pngs)
+    assert "src=\"plots/" not in page and "http://" not in page and "https://" not in page
+    for t in ("cases", "pareto"):
+        tex = files[f"tables/{t}.tex"].read_text()
+        assert "\\begin{longtable}" in tex and "case\\_id" in tex and "peak\\_torque [N m]" in tex
+    assert "| peak_torque [N m] |" in md and "| reduction_step_energy_pct [%] |" in md
+
+
+def test_pareto_table_keeps_the_front_and_rounds(gait):
+    results = load_results(gait[0])
+    table = pareto_table(results)
+    front = results.pareto[results.pareto["non_dominated"]]
+    assert len(table) == len(front) and "solver" not in table and "non_dominated" not in table
+    shown = markdown_table(table).splitlines()
+    assert shown[0].startswith("| case_id | mode | set | objective | rate [N m/rad] | balance_point [rad] |")
+    fmt = formatters(pd.DataFrame({"x": [0.31, 0.19], "y": [25.314, -1e-12], "z_pct": [12.345, np.nan]}))
+    assert (fmt["x"](0.31), fmt["y"](25.314), fmt["y"](-1e-12), fmt["z_pct"](12.345), fmt["z_pct"](np.nan)) == \
+        ("0.31", "25.3", "0.0", "12.3", "–")
+
+
+@pytest.mark.parametrize("column, expected", [
+    ("best_peak_torque", "N m"), ("best_step_energy_rate", "N m/rad"), ("reduction_rms_power_pct", "%"),
+    ("tau_motor_spring", "N m"), ("current_rigid", "A"), ("fastest_duration_s", "s"), ("status", ""),
+    ("energy_optimal_J_per_kg", "J/kg"), ("knee_balance_point", "rad"), ("speed_margin", "rad/s")])
+def test_units(column, expected):
+    assert unit(column) == expected
+    assert header(column) == (f"{column} [{expected}]" if expected else column)
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="/usr/bin/chromium not installed (apt-get install chromium)")
+def test_html_report_renders_in_headless_chromium(gait, tmp_path):
+    shot = tmp_path / "report.png"
+    subprocess.run([str(CHROMIUM), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                    f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", "--window-size=1280,2000",
+                    (gait[0] / "report.html").as_uri()], capture_output=True, timeout=120, check=True)
+    pixels = imread(shot)
+    assert pixels.shape[:2] == (2000, 1280)
+    assert len(np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0)) > 50  # text and figures, not blank

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from exoopt.actuators.geared_motor import GearedMotor
+from exoopt.backend import is_symbolic
 from exoopt.actuators.parallel_spring import ParallelSpring, motor_torque
 
 __all__ = [
@@ -30,16 +31,9 @@ __all__ = [
     "drive_metrics",
 ]
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
-
-
-def _is_casadi(*xs) -> bool:
-    return any(isinstance(x, _CASADI_TYPES) for x in xs)
-
-
 def _column(x):
     """CasADi column vector from a CasADi object or a 1-D array."""
-    if isinstance(x, _CASADI_TYPES):
+    if is_symbolic(x):
         return x
     return ca.DM(np.asarray(x, dtype=float).reshape(-1, 1))
 
@@ -101,14 +95,14 @@ def peak_abs(x):
     -------
     float, numpy.ndarray of shape (...), or CasADi scalar
     """
-    if _is_casadi(x):
+    if is_symbolic(x):
         return ca.mmax(ca.fabs(x))
     return _scalar(np.max(np.abs(x), axis=-1))
 
 
 def _weighted_sum(x, w):
     """``sum_j w_j x_j`` along the sample axis."""
-    if _is_casadi(x, w):
+    if is_symbolic(x, w):
         return ca.sum1(_column(w) * _column(x))
     return _scalar(np.sum(np.asarray(w) * x, axis=-1))
 
@@ -129,7 +123,7 @@ def rms(x, w):
         RMS value [U].
     """
     total = float(np.sum(w))
-    if _is_casadi(x):
+    if is_symbolic(x):
         return ca.sqrt(_weighted_sum(x**2, w) / total)
     return np.sqrt(_weighted_sum(np.asarray(x) ** 2, w) / total)
 
@@ -155,7 +149,7 @@ def positive_energy(power, w, recuperation: bool = False):
     """
     if recuperation:
         return _weighted_sum(power, w)
-    if _is_casadi(power):
+    if is_symbolic(power):
         return _weighted_sum(ca.fmax(power, 0), w)
     return _weighted_sum(np.maximum(power, 0.0), w)
 
@@ -181,7 +175,7 @@ def drive_signals(tau_motor, qd, qdd, motor: GearedMotor):
     power : same shape
         Electrical power, Eq. (11) [W].
     """
-    if _is_casadi(tau_motor, qd, qdd):
+    if is_symbolic(tau_motor, qd, qdd):
         tau_motor, qd, qdd = _column(tau_motor), _column(qd), _column(qdd)
     tau_drive = motor.drive_torque(tau_motor, qd, qdd)
     current = tau_drive / motor.torque_per_current
@@ -217,7 +211,7 @@ def motor_metrics(tau_motor, qd, qdd, w, motor: GearedMotor, recuperation: bool 
         (...), or CasADi scalars.
     """
     tau_drive, current, power = drive_signals(tau_motor, qd, qdd, motor)
-    if _is_casadi(power):
+    if is_symbolic(power):
         peak_power = ca.fmax(ca.mmax(power), 0)
     else:
         peak_power = _scalar(np.maximum(np.max(power, axis=-1), 0.0))
@@ -272,7 +266,7 @@ def drive_metrics(
         ``spring_torque_margin`` = spring torque limit - ``k max |phi - phi0|``
         [N m]; both are NaN without a spring.
     """
-    if _is_casadi(tau_joint, phi, qd, qdd):
+    if is_symbolic(tau_joint, phi, qd, qdd):
         tau_joint, phi, qd, qdd = (_column(x) for x in (tau_joint, phi, qd, qdd))
     out = motor_metrics(
         motor_torque(tau_joint, phi, spring), qd, qdd, w, motor, recuperation=recuperation

@@ -74,7 +74,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..dynamics.tree import PlanarTree, PointForce, _ops, inverse_dynamics, kinematics
+from ..backend import is_symbolic, namespace
+from ..dynamics.tree import PlanarTree, PointForce, inverse_dynamics, kinematics
 from ..metrics import positive_energy
 
 __all__ = [
@@ -99,12 +100,8 @@ __all__ = [
 ]
 
 
-def _is_symbolic(*values) -> bool:
-    return _ops(*values) is not np
-
-
 def _where(cond, a, b):
-    if _is_symbolic(cond, a, b):
+    if is_symbolic(cond, a, b):
         import casadi
 
         return casadi.if_else(cond, a, b)
@@ -112,7 +109,7 @@ def _where(cond, a, b):
 
 
 def _atan2(y, x):
-    return _ops(y, x).atan2(y, x) if _is_symbolic(y, x) else np.arctan2(y, x)
+    return namespace(y, x).atan2(y, x) if is_symbolic(y, x) else np.arctan2(y, x)
 
 
 @dataclass(frozen=True)
@@ -379,7 +376,7 @@ def geometry(tree: PlanarTree, site: CylinderSite, mount: Mount, q) -> CylinderG
     site.check(tree)
     s = tree.bodies[site.body].axis_sign
     a, b0 = pin_vectors(site, mount)
-    ops = _ops(q, *a, *b0)
+    ops = namespace(q, *a, *b0)
     phi = s * q
     c, sn = ops.cos(phi), ops.sin(phi)
     bx, by = c * b0[0] - sn * b0[1], sn * b0[0] + c * b0[1]
@@ -423,7 +420,7 @@ def supply_flow(cylinder: HydraulicCylinder, velocity):
     The valve fills whichever chamber grows, whatever the load:
     ``A_cap max(v, 0) + A_rod max(-v, 0)``.
     """
-    ops = _ops(velocity)
+    ops = namespace(velocity)
     return cylinder.cap_area * ops.fmax(velocity, 0) + cylinder.rod_area * ops.fmax(-velocity, 0)
 
 

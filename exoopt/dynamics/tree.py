@@ -35,6 +35,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ..backend import namespace
+
 JOINT_TYPES = ("revolute", "prismatic_x", "prismatic_y")
 
 
@@ -150,16 +152,6 @@ class PointForce:
     moment: object = 0.0
 
 
-def _ops(*values):
-    """numpy for numeric input, casadi for symbolic input."""
-    for v in values:
-        if type(v).__module__.startswith("casadi"):
-            import casadi
-
-            return casadi
-    return np
-
-
 @dataclass
 class Kinematics:
     """World-frame kinematics of every body (lists indexed like the bodies).
@@ -245,7 +237,7 @@ def kinematics(tree: PlanarTree, q, qd, qdd, gravity: float = 0.0, velocities: b
     -------
     Kinematics
     """
-    ops = _ops(*q, *qd, *qdd)
+    ops = namespace(*q, *qd, *qdd)
     n = tree.n_dof
     th, om, al, cos_, sin_ = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     ox, oy, vx, vy, ax, ay = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n

@@ -12,7 +12,7 @@ description: Squat-to-stand fastest timing and the duration / energy / peak-torq
 subject: {height: 1.75, mass: 80.0, sex: male}   # seed 000's user
 exoskeleton:
   - {segment: thigh, mass: 3.0, position: 0.0, inertia: 0.004, note: "hip CPEA (seed 001), on the hip axis"}
-  - {segment: thigh, mass: 2.6, position: 0.43, inertia: 0.003, note: "knee RA (seed 001)"}
+  - {segment: thigh, mass: 2.6, position: 0.42, inertia: 0.003, note: "knee RA (seed 001), at the knee of a 1.75 m subject"}
   - {segment: thigh, mass: 1.0, position: 0.20, inertia: 0.015, note: thigh link and shell (assumed)}
   - {segment: shank, mass: 0.8, position: 0.20, inertia: 0.010, note: shank link and shell (assumed)}
 task:

@@ -13,6 +13,18 @@ from pathlib import Path
 from .study.config import ConfigError, load_study
 
 
+def _positive(kind):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a {kind.__name__}, got {text!r}") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+        return value
+    return parse
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="exoopt", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -21,9 +33,9 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--out", default="results", help="results root; the study writes <out>/<study>/")
     run.add_argument("--resume", action="store_true", help="keep cases finished for this same config")
     run.add_argument("--quiet", action="store_true", help="no progress lines (CI)")
-    run.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: serial)")
+    run.add_argument("--workers", type=_positive(int), help="local worker processes (default: all cores; 1: serial)")
     run.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler")
-    run.add_argument("--case-timeout", type=float, metavar="SECONDS", help="per-case time limit")
+    run.add_argument("--case-timeout", type=_positive(float), metavar="SECONDS", help="per-case time limit")
     run.add_argument("--no-report", action="store_true", help="skip report.md/.html and the plots")
     check = sub.add_parser("check", help="validate a study without running it")
     check.add_argument("config")
@@ -34,6 +46,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "report":
             from .report import build_report
 
+            if not (Path(args.results_dir) / "manifest.json").is_file():
+                raise ConfigError(f"{args.results_dir}: not a results folder of exoopt run (no manifest.json)")
             files = build_report(Path(args.results_dir))
             print(f"{args.results_dir}: {len(files)} report files")
             return 0
@@ -47,6 +61,9 @@ def main(argv: list[str] | None = None) -> int:
                            dask=args.dask, case_timeout=args.case_timeout, report=not args.no_report)
         return 1 if failed else 0
     except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # unreachable Dask scheduler, unreadable results folder, ...
         print(f"error: {e}", file=sys.stderr)
         return 2
 

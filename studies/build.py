@@ -81,9 +81,9 @@ def gait_tables(results: Results) -> dict[str, pd.DataFrame]:
 
 
 def generic_tables(results: Results) -> dict[str, pd.DataFrame]:
-    """The per-case summary without run times."""
+    """The per-case summary without run times (measurements of this machine, not results)."""
     cases = case_table(results)
-    timing = [c for c in cases.columns if unit(c) == "s" and ("time" in c or "seconds" in c)]
+    timing = [c for c in cases.columns if c.endswith(("_time", "_time_s", "_seconds")) or c == "wall_time_s"]
     return {"Cases": cases.drop(columns=timing)}
 
 

@@ -77,6 +77,17 @@ CORPUS = [
     ("exo-negative", {**GOOD, "exoskeleton": [{"segment": "thigh", "mass": -1, "position": 0}]}, None, r"exoskeleton.0.mass"),
     ("workers", {**GOOD, "run": {"workers": 0}}, None, r"run.workers: .*greater than or equal to 1"),
     ("timeout", {**GOOD, "run": {"case_timeout": -5}}, None, r"run.case_timeout: .*greater than 0"),
+    ("infinite-mass", {**GOOD, "subject": {**GOOD["subject"], "mass": float("inf")}}, None,
+     r"subject.mass: Input should be a finite number"),
+    ("nan-speed", with_task(speed=float("nan")), None, r"task.speed: Input should be a finite number"),
+    ("negative-length", {**GOOD, "subject": {**GOOD["subject"], "lengths": {"thigh": -0.4}}}, None,
+     r"subject.lengths: length of 'thigh' must be between 0 and 1.5 m"),
+    ("unknown-length", {**GOOD, "subject": {**GOOD["subject"], "lengths": {"femur": 0.4}}}, None,
+     r"subject.lengths: unknown segment 'femur'"),
+    ("catalogue-outside-bounds", with_task(spring={"mode": "catalogue", "rate_bounds": [0, 50]}), None,
+     r"task: catalogue springs \[67.0\] N m/rad lie outside spring.rate_bounds"),
+    ("part-off-segment", {**GOOD, "exoskeleton": [{"segment": "thigh", "mass": 1, "position": -5.0}]}, None,
+     r"exoskeleton.0.position: -5.0 m is off the thigh \(0 to 0.437 m"),
     ("motion-missing-file", motion(path="nowhere.csv"), None, r"nowhere.csv: motion file does not exist"),
     ("motion-missing-column", motion(columns={"hip": "hip", "knee": "knee_flex"}), MOTION_CSV,
      r"missing column\(s\) \['knee_flex'\]; the file has \['time', 'hip', 'knee'\]"),
@@ -110,6 +121,29 @@ def test_corpus(tmp_path, capsys, name, config, motion_text, expected):
     assert main(["run", str(cfg), "--out", str(out), "--quiet", "--no-report"]) == 2
     assert "error: " in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_non_utf8_config(tmp_path):
+    cfg = tmp_path / "study.yaml"
+    cfg.write_bytes(b"study: \xff\xfe\n")
+    with pytest.raises(ConfigError, match=r"study.yaml: not a UTF-8 text file"):
+        load_study(cfg)
+
+
+@pytest.mark.parametrize("args", [["--workers", "-3"], ["--workers", "0"], ["--case-timeout", "-1"],
+                                  ["--workers", "two"]])
+def test_bad_command_line_values_exit_2(tmp_path, args):
+    cfg = tmp_path / "study.yaml"
+    cfg.write_text(yaml.safe_dump(GOOD))
+    with pytest.raises(SystemExit) as e:
+        main(["run", str(cfg), "--out", str(tmp_path / "r"), *args])
+    assert e.value.code == 2
+    assert not (tmp_path / "r").exists()
+
+
+def test_report_of_a_folder_that_is_not_a_results_folder(tmp_path, capsys):
+    assert main(["report", str(tmp_path)]) == 2
+    assert "not a results folder of exoopt run (no manifest.json)" in capsys.readouterr().err
 
 
 def test_corpus_is_large_enough():

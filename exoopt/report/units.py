@@ -22,7 +22,7 @@ UNITS = {
 # prefix -> unit of what follows it ("rigid_" + an objective) or a fixed unit
 _SAME_AS_REST = ("rigid_", "best_", "eps_")
 _PREFIX_UNITS = (("tau_", "N m"), ("current_", "A"), ("power_", "W"))
-_SUFFIX_UNITS = (("_J_per_kg", "J/kg"), ("_Nm_per_kg", "N m/kg"), ("_pct", "%"), ("_rate", "N m/rad"),
+_SUFFIX_UNITS = (("_seconds", "s"), ("_J_per_kg", "J/kg"), ("_Nm_per_kg", "N m/kg"), ("_pct", "%"), ("_rate", "N m/rad"),
                  ("_balance_point", "rad"), ("_rad_s", "rad/s"), ("_rad", "rad"), ("_Nm", "N m"),
                  ("_s", "s"), ("_N", "N"), ("_J", "J"), ("_W", "W"), ("_A", "A"), ("_bar", "bar"),
                  ("_Pa", "Pa"), ("_m", "m"), ("_kg", "kg"))

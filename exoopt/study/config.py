@@ -15,10 +15,14 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, field_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
 
+from ..anthropometry import Subject, de_leva_table
 from .base import Strict
 from .tasks import Task
+
+
+SEGMENTS = tuple(de_leva_table("male"))
 
 
 class ConfigError(ValueError):
@@ -31,13 +35,28 @@ class SubjectConfig(Strict):
     sex: Literal["male", "female"]
     lengths: dict[str, float] | None = Field(None, description="measured segment lengths [m] by segment name")
 
+    @field_validator("lengths")
+    @classmethod
+    def _lengths(cls, v):
+        for name, length in (v or {}).items():
+            if name not in SEGMENTS:
+                raise ValueError(f"unknown segment {name!r}; de Leva segments are {', '.join(SEGMENTS)}")
+            if not 0 < length < 1.5:
+                raise ValueError(f"length of {name!r} must be between 0 and 1.5 m, got {length}")
+        return v
+
+    def subject(self) -> Subject:
+        """The anthropometric model of this subject."""
+        return Subject(self.height, self.mass, self.sex, self.lengths)
+
 
 class Attachment(Strict):
     """An exoskeleton part lumped on a body segment at its own COM (seed 000 does the same)."""
 
     segment: Literal["thigh", "shank", "foot"]
     mass: float = Field(ge=0, description="[kg], per leg")
-    position: float = Field(description="COM distance from the segment's proximal joint along its axis [m]")
+    position: float = Field(description="COM distance from the segment's proximal joint along its axis [m], "
+                                        "0 to the segment length; foot parts are lumped at the ankle (0)")
     inertia: float = Field(0.0, ge=0, description="about the part's own COM [kg m^2]")
     note: str = ""
 
@@ -61,6 +80,16 @@ class Study(Strict):
     run: RunConfig = RunConfig()
     sweep: dict[str, list[Any]] = Field(default_factory=dict, description="dotted field -> list of values")
 
+    @model_validator(mode="after")
+    def _parts_on_their_segments(self):
+        subject = self.subject.subject()
+        for i, part in enumerate(self.exoskeleton):
+            length = 0.0 if part.segment == "foot" else subject.segment(part.segment).length
+            if not -1e-9 <= part.position <= length + 1e-9:
+                raise ValueError(f"exoskeleton.{i}.position: {part.position} m is off the {part.segment} "
+                                 f"(0 to {length:.3f} m for this subject; foot parts sit at the ankle, 0)")
+        return self
+
     @field_validator("sweep")
     @classmethod
     def _sweep_lists(cls, v):
@@ -74,6 +103,8 @@ def _walk(loc: tuple) -> tuple[type[BaseModel] | None, tuple]:
     """The model that owns the last key of ``loc``, and ``loc`` without union tags."""
     from .tasks import TASKS
 
+    if not loc:
+        return None, loc
     model: Any = Study
     shown = []
     for part in loc[:-1]:
@@ -95,7 +126,8 @@ def _walk(loc: tuple) -> tuple[type[BaseModel] | None, tuple]:
         ann = field.annotation
         args = getattr(ann, "__args__", ())
         model = next((a for a in (ann, *args) if isinstance(a, type) and issubclass(a, BaseModel)), None)
-    return (None if model is _TASK_UNION else model), (*shown, loc[-1])
+    last = () if model is _TASK_UNION and loc[-1] in TASKS else (loc[-1],)  # a check of the whole task
+    return (None if model is _TASK_UNION else model), (*shown, *last)
 
 
 _TASK_UNION = object()  # marker: the discriminated task union, resolved by its tag
@@ -111,8 +143,12 @@ def _format(err: ValidationError, source: str) -> str:
             close = difflib.get_close_matches(str(loc[-1]), keys, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else (f" (valid keys: {', '.join(keys)})" if keys else "")
             lines.append(f"  {where}: unknown key{hint}")
+        elif not loc:  # a check across sections names its own fields
+            lines.append(f"  {e['msg'].removeprefix('Value error, ')}")
         else:
-            lines.append(f"  {where}: {e['msg']} (got {e.get('input')!r})")
+            got = e.get("input")
+            shown = "" if isinstance(got, dict) else f" (got {got!r})"
+            lines.append(f"  {where}: {e['msg'].removeprefix('Value error, ')}{shown}")
     return "\n".join(lines)
 
 
@@ -152,7 +188,9 @@ def load_study(path: str | Path) -> tuple[Study, list[tuple[dict[str, Any], Stud
     if not path.is_file():
         raise ConfigError(f"{path}: no such file")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as e:
+        raise ConfigError(f"{path}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark
         raise ConfigError(f"{path}:{mark.line + 1}:{mark.column + 1}: YAML syntax error: {e.problem}") from None

@@ -55,7 +55,8 @@ def assemble(out: Path, records: list[dict]) -> tuple[pd.DataFrame, pd.DataFrame
     """Write ``cases.csv`` and ``pareto.csv``/``.parquet`` from the case records."""
     cases = pd.DataFrame([r["summary"] for r in records])
     rows = [row for r in records for row in r.get("pareto", [])]
-    pareto = pd.DataFrame(rows)
+    # with every case failed there are no designs: still a table, with its key column
+    pareto = pd.DataFrame(rows) if rows else pd.DataFrame({"case_id": pd.Series(dtype=str)})
     atomic_write_text(out / "cases.csv", cases.to_csv(index=False))
     atomic_write_text(out / "pareto.csv", pareto.to_csv(index=False))
     pareto.to_parquet(out / "pareto.parquet", index=False)

@@ -111,6 +111,10 @@ class GaitTask(Strict):
     def _objectives(self):
         if len(set(self.objectives)) != len(self.objectives) or not self.objectives:
             raise ValueError("objectives must be a non-empty list without repeats")
+        k_lo, k_hi = self.spring.rate_bounds
+        outside = [k for k in self.spring.catalogue if not k_lo <= k <= k_hi]
+        if self.spring.mode == "catalogue" and outside:
+            raise ValueError(f"catalogue springs {outside} N m/rad lie outside spring.rate_bounds {list(self.spring.rate_bounds)}")
         lo, hi = min(PENZLIN_2021_TABLE3), max(PENZLIN_2021_TABLE3)
         if self.motion_file is None and not lo <= self.speed <= hi and not self.allow_extrapolation:
             raise ValueError(f"speed {self.speed} m/s is outside seed 001's Table 3 gaits ({lo}-{hi} m/s); "
@@ -174,7 +178,10 @@ def run(study: Study) -> CaseResult:
     table = pd.concat([rigid_row, design_table(problem, [d for _, d in pairs]).assign(
         set=[name for name, _ in pairs])], ignore_index=True)
     objectives = list(task.objectives)
-    table["non_dominated"] = non_dominated(table, objectives)
+    # only designs that meet their limits compete for the front
+    feasible = table["status"].map(st.is_success).to_numpy()
+    table["non_dominated"] = False
+    table.loc[feasible, "non_dominated"] = non_dominated(table[feasible], objectives)
     table["knee"] = False
     summary: dict = {"period_s": load.period, "peak_tau_joint": float(np.abs(load.tau_joint).max()),
                      **{f"rigid_{o}": rigid[o] for o in objectives}}
@@ -190,7 +197,7 @@ def run(study: Study) -> CaseResult:
         summary.update({f"best_{o}": best[o], f"best_{o}_rate": best["rate"],
                         f"best_{o}_balance_point": best["balance_point"],
                         f"reduction_{o}_pct": 100.0 * (rigid[o] - best[o]) / rigid[o]})
-    knee = _knee(table, objectives)
+    knee = _knee(table[feasible], objectives)
     if knee is not None:
         table.loc[knee, "knee"] = True
         summary.update(knee_rate=table.loc[knee, "rate"], knee_balance_point=table.loc[knee, "balance_point"])

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...anthropometry import Segment, Subject
+from ...anthropometry import Segment
 from ...dynamics.gait import swing_leg_tree, two_leg_torques, two_leg_tree
 from ...dynamics.numeric import inverse_dynamics_samples
 from ...motion.files import cycle_from_table, read_angle_table
@@ -36,18 +36,16 @@ class JointLoad:
 
 
 def leg_segments(study: Study) -> tuple[Segment, Segment, Segment]:
-    """Thigh, shank (with foot lumped at the ankle) and HAT, with the exoskeleton parts added."""
-    s = study.subject
-    subject = Subject(s.height, s.mass, s.sex, s.lengths)
+    """Thigh, shank (with foot and foot parts lumped at the ankle) and HAT, with the exoskeleton parts added."""
+    subject = study.subject.subject()
     thigh, shank, foot = subject.segment("thigh"), subject.segment("shank"), subject.segment("foot")
-    # foot lumped at the ankle, the shank's distal end, with its own inertia
+    # the foot is not a body of the gait models: lumped at the ankle, the shank's distal end
     shank = shank.with_added_mass(foot.mass, shank.length, foot.inertia)
     parts = {"thigh": thigh, "shank": shank}
     for a in study.exoskeleton:
-        if a.segment == "foot":
-            parts["shank"] = parts["shank"].with_added_mass(a.mass, parts["shank"].length + a.position, a.inertia)
-        else:
-            parts[a.segment] = parts[a.segment].with_added_mass(a.mass, a.position, a.inertia)
+        segment = "shank" if a.segment == "foot" else a.segment
+        position = parts["shank"].length if a.segment == "foot" else a.position
+        parts[segment] = parts[segment].with_added_mass(a.mass, position, a.inertia)
     return parts["thigh"], parts["shank"], subject.hat()
 
 

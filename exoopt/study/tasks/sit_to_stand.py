@@ -1,7 +1,9 @@
 """Sit-to-stand with crutch support and squat-to-stand timing (seeds 001 and 000).
 
 ``sit_to_stand``: the sigmoid sit-to-stand of seed 001 (Eqs. 3-5) on the
-triple pendulum with a vertical crutch force at the shoulder (Eq. 8): per-leg
+triple pendulum with a vertical crutch force at the shoulder (Eq. 8), the
+unactuated ankle holding the feet's static centre of pressure (default) or the
+whole-body COG at ``x_balance``: per-leg
 knee and hip torques (N m and N m per kg of the subject, as seed 001 Fig. 9),
 the heaviest user the nominal torque supports (seed 001's 49.4 N m -> 82 kg
 argument), the fastest feasible sit-to-stand for the drives (TOPP-RA) with the
@@ -23,7 +25,7 @@ from typing import Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from ...actuators.geared_motor import GearedMotor
 from ...actuators.parallel_spring import ParallelSpring
@@ -84,7 +86,13 @@ class SitToStandTask(Strict):
         description="p0..p10 of seed 001 Eqs. 3-4 [rad, 1/s, s] for sit-to-stand on [0, window]")
     simplified: bool = Field(True, description="drop the second hip term (the lean), as seed 001's simulation")
     window: float = Field(3.2, gt=0, description="reference duration [s]")
-    x_cog: float = Field(0.08, description="COG ahead of the ankle, held by the ankle [m] (mid-foot)")
+    balance: Literal["cop", "cog"] = Field(
+        "cop", description="what the unactuated ankle holds at x_balance: cop, the feet's static centre of "
+                           "pressure with the crutch force (seed 001: the zero moment point at a chosen point of "
+                           "the support polygon; with a crutch the feet carry only W - F_c, so the COG is not where "
+                           "they push); cog, the whole-body COG (Eq. 5; the same as cop without a crutch)")
+    x_balance: float = Field(0.08, description="centre of pressure (or COG) ahead of the ankle, held by the ankle "
+                                               "[m] (mid-foot)")
     crutch_fraction: float = Field(0.0, ge=0, le=0.9, description="crutch force / body weight [-]")
     point_masses: bool = Field(False, description="segment inertias zero, as seed 001's point-mass model")
     n_samples: int = Field(321, ge=20, le=100_000, description="samples of the reference motion")
@@ -98,6 +106,14 @@ class SitToStandTask(Strict):
         if len(v) != 11:
             raise ValueError(f"sigmoid needs the 11 values p0..p10, got {len(v)}")
         return v
+
+    @model_validator(mode="after")
+    def _free_shape_holds_the_cog(self):
+        # exoopt.optimise.timing.sit_to_stand_family solves the ankle for the COG only
+        if self.timing.shape == "free" and self.balance == "cop" and self.crutch_fraction > 0:
+            raise ValueError("timing.shape 'free' holds the whole-body COG (sit_to_stand_family); "
+                             "with a crutch force use balance: cog or timing.shape: fixed")
+        return self
 
 
 class SquatTimingTask(Strict):
@@ -189,7 +205,7 @@ def run(study) -> CaseResult:
     crutch_n = task.crutch_fraction * mass * G
     forces = [crutch_force(model, crutch_n)]
     t = np.linspace(0.0, task.window, task.n_samples)
-    motion = sit_to_stand_motion(model, params, t, task.x_cog)
+    motion = sit_to_stand_motion(model, params, t, task.x_balance, crutch_n, task.balance)
     peaks, tau = _peaks(model, motion, crutch_n, mass)
     worst = max(peaks["peak_knee_Nm_per_kg"], peaks["peak_hip_Nm_per_kg"])
     summary = {"crutch_force_N": crutch_n, **peaks,
@@ -197,10 +213,10 @@ def run(study) -> CaseResult:
                "max_mass_at_nominal_kg": task.drives.nominal_torque / worst}
 
     def evaluate(s):
-        m = sit_to_stand_motion(model, params, s, task.x_cog)
+        m = sit_to_stand_motion(model, params, s, task.x_balance, crutch_n, task.balance)
         return m.q, m.qd, m.qdd
     path = FunctionPath(evaluate, (0.0, task.window), JOINTS)
-    family = (sit_to_stand_family(model, params, task.window, task.x_cog) if task.timing.shape == "free"
+    family = (sit_to_stand_family(model, params, task.window, task.x_balance) if task.timing.shape == "free"
               else scaled_path(path))
     timing, rows, _ = _timing(model, path, _drives(task.drives), forces, task, family, mass)
     summary.update(timing)

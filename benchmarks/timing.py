@@ -72,6 +72,10 @@ def bench(repeat: int = 15) -> list[dict]:
     vlim = np.array([[-np.inf, np.inf], [-4.4, 4.4], [-4.4, 4.4]])
 
     def topp_ours():
+        res = time_optimal(tree, path, drives, forces, 100, verify=False)
+        assert res.status == "optimal"
+
+    def topp_verified():
         res = time_optimal(tree, path, drives, forces, 100)
         assert res.status == "optimal"
 
@@ -93,6 +97,7 @@ def bench(repeat: int = 15) -> list[dict]:
         assert algo.compute_parameterization(0.0, 0.0)[1] is not None
 
     ours = _median_seconds(topp_ours, repeat)
+    verified = _median_seconds(topp_verified, max(3, repeat // 3))
     kinematic = _median_seconds(topp_kinematic, repeat)
     per_point = _median_seconds(topp_per_point, max(3, repeat // 3))
     rows = [
@@ -103,6 +108,10 @@ def bench(repeat: int = 15) -> list[dict]:
         {"name": "toppra_sit_to_stand_100_torque_vs_per_point", "seconds": ours, "baseline_seconds": per_point,
          "ratio": ours / per_point,
          "note": "baseline: toppra JointTorqueConstraint calling the same inverse dynamics once per gridpoint"},
+        {"name": "toppra_sit_to_stand_100_torque_verified", "seconds": verified, "baseline_seconds": ours,
+         "ratio": verified / ours,
+         "note": "what exoopt returns: the TOPP-RA pass, resampled at 2000 points through the dynamics and "
+                 "re-solved with tightened limits where it overshot; baseline: the single pass"},
     ]
 
     problem = TimingProblem(tree, scaled_path(path), drives, forces, n_samples=81, duration_bounds=(0.3, 8.0))

@@ -28,7 +28,9 @@ from exoopt.optimise.drives import Drive, limit_utilisation, motion_metrics
 from exoopt.optimise.timing import TimingProblem, flag_pareto, scaled_path, sit_to_stand_family, timing_front
 from exoopt.optimise.topp import FunctionPath, time_optimal
 
-DISCRETISATION = 0.01  # relative overshoot allowed between TOPP-RA gridpoints (see module docstring)
+# time_optimal verifies its result on 2000 samples; these checks resample at 3000, where the maximum
+# of a smooth signal can differ by O((T/2000)^2), ~1e-7 relative
+DISCRETISATION = 1e-6
 MASS = 62.0
 MODEL = from_subject(Subject(1.78, MASS, "male"))
 PARAMS = SEED001_REPRESENTATIVE.simplified
@@ -89,7 +91,7 @@ def test_vectorised_torque_constraint_equals_toppras_joint_torque_constraint():
     import toppra.constraint as tc
 
     tree, path, force = MODEL.tree(), sts_path(), [crutch_force(MODEL, 100.0)]
-    ours = time_optimal(tree, path, drives(), force, 60)
+    ours = time_optimal(tree, path, drives(), force, 60, verify=False)  # the same single TOPP-RA pass
     lim = GearedMotor().max_joint_torque
     from exoopt.dynamics.numeric import inverse_dynamics_samples
 

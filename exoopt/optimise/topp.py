@@ -16,6 +16,7 @@ binds on each stage, and is the fast end of
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -189,17 +190,25 @@ def _speed_bound(drives, idx):
     return bound
 
 
+VERIFY_SAMPLES = 2000  # samples of the resampled motion checked through the dynamics
+VERIFY_SLACK = 1e-3  # extra tightening when a limit was exceeded between gridpoints
+VERIFY_ROUNDS = 4
+
+
 def time_optimal(tree: PlanarTree, path: FunctionPath, drives: Sequence[Drive],
                  forces: Sequence[PointForce] = (), n_gridpoints: int = 100,
-                 acceleration_limits: Mapping[str, float] | None = None) -> TimeOptimal:
+                 acceleration_limits: Mapping[str, float] | None = None, verify: bool = True) -> TimeOptimal:
     """Fastest rest-to-rest motion along ``path`` within the drives' limits (TOPP-RA).
 
     Constraints: ``|qd| <= speed_limit`` and ``|drive torque| <= i_max n K
     eta`` for every driven joint, ``|qdd| <= acceleration_limits[joint]`` where
     given; undriven joints are free. Discretisation: toppra's interpolation
-    scheme (each constraint holds at both ends of every stage); between
-    gridpoints the resampled motion can exceed a limit by O(stage length^2)
-    (:func:`limit_utilisation` measures it).
+    scheme (each constraint holds at both ends of every stage). Between
+    gridpoints the motion could exceed a limit by O(stage length^2), so the
+    result is verified: resampled at ``VERIFY_SAMPLES`` points and checked
+    through the dynamics against the true limits; where it overshoots, the
+    limits are tightened by the overshoot (plus ``VERIFY_SLACK``) and TOPP-RA
+    is run again, so the returned motion never exceeds a limit on that check.
 
     Parameters
     ----------
@@ -214,6 +223,9 @@ def time_optimal(tree: PlanarTree, path: FunctionPath, drives: Sequence[Drive],
     n_gridpoints : int
         Number of TOPP-RA gridpoints (stages + 1), >= 2.
     acceleration_limits : mapping joint name -> limit [rad/s^2], optional
+    verify : bool
+        Check the resampled result and tighten the limits where it overshoots
+        (default); False returns toppra's parametrisation as it is.
 
     Returns
     -------
@@ -237,6 +249,41 @@ def time_optimal(tree: PlanarTree, path: FunctionPath, drives: Sequence[Drive],
             raise ValueError(f"acceleration limit of {name!r} must be > 0 rad/s^2, got {lim}")
     start = time.perf_counter()
     grid = np.linspace(*path.path_interval, int(n_gridpoints))
+    scale = 1.0
+    for _ in range(VERIFY_ROUNDS if verify else 1):
+        result = _parametrise(tree, path, _scaled(drives, scale), forces, grid,
+                              {k: v * scale for k, v in acc.items()})
+        if result.status != st.OPTIMAL or not verify:
+            break
+        fine = limit_utilisation(tree, result.motion(VERIFY_SAMPLES), drives, forces, acc)
+        worst = max(float(np.max(u)) for u in fine.values())
+        if worst <= 1.0:
+            if scale < 1.0:
+                result = dataclasses.replace(result, reason=f"limits tightened to {scale:.4f} of nominal so that "
+                                                            "they hold between gridpoints")
+            break
+        scale /= worst * (1.0 + VERIFY_SLACK)
+    else:
+        result = dataclasses.replace(result, status=st.INFEASIBLE,
+                                     reason=f"limits still exceeded by {worst - 1:.2%} between gridpoints after "
+                                            f"{VERIFY_ROUNDS} tightenings; use more gridpoints")
+    return dataclasses.replace(result, solve_seconds=time.perf_counter() - start)
+
+
+def _scaled(drives: Sequence[Drive], scale: float) -> list[Drive]:
+    """The drives with current and speed limits scaled by ``scale`` (<= 1 tightens them)."""
+    if scale == 1.0:
+        return list(drives)
+    return [dataclasses.replace(d, motor=dataclasses.replace(
+        d.motor, current_limit=d.motor.current_limit * scale, speed_limit=d.motor.speed_limit * scale))
+        for d in drives]
+
+
+def _parametrise(tree: PlanarTree, path: FunctionPath, drives: Sequence[Drive], forces: Sequence[PointForce],
+                 grid: np.ndarray, acc: Mapping[str, float]) -> TimeOptimal:
+    """One TOPP-RA solve on ``grid`` with these limits; utilisation reported against them."""
+    start = time.perf_counter()
+    idx = _check_drives(tree, drives)
     vlim = np.full((tree.n_dof, 2), [-np.inf, np.inf])
     for d, k in zip(drives, idx):
         vlim[k] = (-d.motor.speed_limit, d.motor.speed_limit)

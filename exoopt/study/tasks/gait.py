@@ -214,12 +214,18 @@ def _knee(table: pd.DataFrame, objectives: list[str]):
 
 
 def _profile(load: JointLoad, problem: SpringProblem, spring) -> pd.DataFrame:
-    """Time series: joint motion and torque, and the drive rigid and with the knee spring."""
+    """Time series: joint motion and torque, and the drive rigid and with the knee spring.
+
+    ``tau_motor_*`` = ``tau_joint + k (phi - phi0)`` (what the actuator must add to the spring);
+    ``tau_drive_*`` adds the drive's own viscous friction and reflected rotor inertia: the
+    torque the current produces, from which ``peak_torque`` and ``rms_torque`` are taken.
+    """
     motor = problem.motor
     out = {"t": load.t, "phi": load.phi, "qd": load.qd, "tau_joint": load.tau_joint}
     for tag, sp in (("rigid", None), ("spring", spring)):
         tau_m = motor_torque(load.tau_joint, load.phi, sp)
         i = motor.current(tau_m, load.qd, load.qdd)
-        out.update({f"tau_motor_{tag}": tau_m, f"current_{tag}": i,
+        out.update({f"tau_motor_{tag}": tau_m, f"tau_drive_{tag}": motor.drive_torque(tau_m, load.qd, load.qdd),
+                    f"current_{tag}": i,
                     f"power_{tag}": motor.electrical_power(i, load.qd)})
     return pd.DataFrame(out)

@@ -18,7 +18,8 @@ from scipy.optimize import Bounds, minimize
 from exoopt.actuators.hydraulic_cylinder import Mount, catalogue_cylinder, cylinder_mass_torques, geometry
 from exoopt.anthropometry import Subject
 from exoopt.dynamics.sit_to_stand import from_subject, joint_torques
-from exoopt.optimise.mounting import DEFAULT_BOXES, JOINTS, MountingProblem, seed000_motion
+from exoopt.optimise.mounting import MountingProblem
+from exoopt.optimise.mounting_setup import DEFAULT_BOXES, JOINTS, seed000_motion
 
 N_STARTS = 4
 SEED = 0

@@ -4,7 +4,7 @@
 # Seed set-up: 1.75 m, 80 kg man, squat to stand in 1 s sampled in 100 steps, standing at the
 # end with the trunk inclined 16 deg (Section 3). The seed prints no start angles: phi1 = 17 deg
 # reproduces its shank COM travel (0.072 m), the knee (90 deg) is assumed, and the hip (89 deg)
-# then reproduces its trunk COM travel (0.28 m); see exoopt.optimise.mounting.
+# then reproduces its trunk COM travel (0.28 m); see exoopt.optimise.mounting_setup.
 # Angle mapping: seed theta_a, theta_k, theta_h = phi1 (shank inclination), phi2 (knee flexion),
 # phi3 (hip flexion). Both legs are lumped; each leg has its own three cylinders.
 # The seed assigns frame masses to the segments but gives no figures, so none are added here;

@@ -26,16 +26,9 @@ from exoopt.dynamics.numeric import inverse_dynamics_samples
 from exoopt.dynamics.sit_to_stand import from_subject
 from exoopt.dynamics.tree import PlanarTree, kinematics
 from exoopt.motion.trajectory import JointMotion
-from exoopt.optimise.mounting import (
-    DEFAULT_BOXES,
-    JOINTS,
-    SQUAT_SITES,
-    VIOLATION_TOL,
-    MountBox,
-    MountingProblem,
-    catalogue_choice,
-    seed000_motion,
-)
+from exoopt.optimise.mounting import VIOLATION_TOL, MountingProblem
+from exoopt.optimise.mounting_setup import DEFAULT_BOXES, JOINTS, SQUAT_SITES, MountBox, seed000_motion
+from exoopt.optimise.mounting_studies import catalogue_choice
 
 G = 9.81
 EPS = np.finfo(float).eps

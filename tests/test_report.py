@@ -90,7 +90,9 @@ def test_figures_are_written_at_review_size_without_warnings(which, gait, generi
         svg = files[k].with_suffix(".svg")
         assert files[k].stat().st_size > 10_000 and svg.stat().st_size > 10_000
         assert svg.read_text().startswith("<?xml")
-        assert _png_size(files[k]) == _expected_size(Path(k).stem, results), k
+        # matplotlib truncates inches x dpi to whole pixels: one pixel either way is the same size
+        got, want = _png_size(files[k]), _expected_size(Path(k).stem, results)
+        assert abs(got[0] - want[0]) <= 1 and abs(got[1] - want[1]) <= 1, (k, got, want)
     # only this report's figures are left (the copy had the gait figures)
     assert sorted(p.name for p in (out / "plots").glob("*.png")) == sorted(Path(k).name for k in pngs)
 

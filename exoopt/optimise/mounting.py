@@ -1,18 +1,12 @@
-"""Mounting points of the hip, knee and ankle cylinders, optimised over squat-to-stand (seed 000).
+"""Mounting points of the hip, knee and ankle cylinders, optimised over a motion (seed 000 squat).
 
 Model
 -----
-Seed 000's squat model (origin at the ankle, feet on the floor, shank, thigh
-and trunk driven by three cylinders) has the topology of
-:class:`exoopt.dynamics.sit_to_stand.TriplePendulum`, which is reused, both
-legs lumped. Angle mapping: seed 000 builds the chain with
-``M_a(... M_k(... M_h ...))`` (Eq. 2), where ``M_a`` and ``M_h`` turn one
-way and ``M_k`` the other (Eq. 1), exactly like the pendulum's axis signs
-(-1, +1, -1). So seed ``theta_a`` = ``phi1`` (shank inclination from the
-vertical, forward positive), ``theta_k`` = ``phi2`` (knee flexion),
-``theta_h`` = ``phi3`` (hip flexion); the trunk inclination is
-``phi1 - phi2 + phi3``. The joints are named ``ankle``, ``knee``, ``hip``
-(the tree's body names), in that order.
+The squat model, its joints, cylinder sites, motion and design boxes are
+set up in :mod:`exoopt.optimise.mounting_setup` (seed 000's squat on
+:class:`exoopt.dynamics.sit_to_stand.TriplePendulum`, both legs lumped);
+the studies built on this NLP (epsilon-constraint front, catalogue choice)
+are in :mod:`exoopt.optimise.mounting_studies`.
 
 Each leg has its own three cylinders and both legs move together, so every
 cylinder supplies half the model's torque at its joint plus the torque of
@@ -21,23 +15,13 @@ carrying its own leg's cylinders (:func:`cylinder_mass_torques`):
 energies are per cylinder or per leg; nothing else loads the joints (seed
 000: "the force from human muscles is zero").
 
-Squat (seed 000 Section 3): 1 s, 100 samples, quintic rest to rest, standing
-at the end with the trunk inclined 16 deg. The seed prints no start angles
-(Fig. 5 is a plot), so they are inferred from what its text says about the
-motion: the shank's COM travels 0.072 m along x, the trunk's 0.28 m, and the
-hip passes 85 to 45 deg (Fig. 7 discussion). ``phi1 = 17 deg`` reproduces
-the shank COM travel; the knee angle is not given and is taken as 90 deg
-(assumed); the hip angle 89 deg then reproduces the trunk (HAT COM) travel
-for a 1.75 m, 80 kg man (de Leva segments); see
-:data:`SEED000_START_DEG`.
-
 Optimisation
 ------------
 Design variables: the four pin coordinates of every cylinder
 (:class:`~exoopt.actuators.hydraulic_cylinder.Mount`) inside a box per
-cylinder (:class:`MountBox`). Objectives, each summed over the cylinders
-(each cylinder is sized by its own peak; a maximum over the cylinders would
-leave the less loaded ones undetermined):
+cylinder (:class:`~exoopt.optimise.mounting_setup.MountBox`). Objectives,
+each summed over the cylinders (each cylinder is sized by its own peak; a
+maximum over the cylinders would leave the less loaded ones undetermined):
 
 ==================  =====================================================  ======
 ``peak_force``      sum over cylinders of max_t |F|                        N
@@ -76,7 +60,6 @@ problem at a local minimiser of the constraint violation).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -86,7 +69,6 @@ import casadi as ca
 import numpy as np
 
 from ..actuators.hydraulic_cylinder import (
-    CylinderSite,
     HydraulicCylinder,
     Mount,
     cylinder_force,
@@ -99,48 +81,21 @@ from ..actuators.hydraulic_cylinder import (
 )
 from ..dynamics.sit_to_stand import TriplePendulum, joint_torques
 from ..metrics import quadrature_weights
-from ..motion.quintic import quintic_motion
 from ..motion.trajectory import JointMotion
 from . import status as st
+from .mounting_setup import SQUAT_SITES, MountBox, seed000_mounts
 
 __all__ = [
-    "JOINTS",
     "OBJECTIVES",
-    "SQUAT_SITES",
-    "SEED000_START_DEG",
-    "SEED000_END_DEG",
-    "DEFAULT_BOXES",
     "BINDING_TOL",
     "VIOLATION_TOL",
     "REFINE_ROUNDS",
-    "seed000_motion",
-    "seed000_mounts",
-    "MountBox",
     "MountingEvaluation",
     "MountingDesign",
     "MountingProblem",
-    "CatalogueFit",
-    "pareto_front",
-    "catalogue_choice",
 ]
 
-JOINTS = ("ankle", "knee", "hip")
 OBJECTIVES = ("peak_force", "peak_pressure", "energy")
-
-#: Pin coordinates of the triple pendulum's joints. ``along``: from the joint into
-#: the segment; ``across``: anterior (forward when upright) on the shank, thigh and
-#: HAT, upward on the foot, whose axis runs forward from the ankle along the sole.
-SQUAT_SITES = {
-    "ankle": CylinderSite("ankle", 0, lower_axis=(1.0, 0.0), lower_across=(0.0, 1.0)),
-    "knee": CylinderSite("knee", 1, lower_axis=(0.0, -1.0), lower_across=(1.0, 0.0)),
-    "hip": CylinderSite("hip", 2, lower_axis=(0.0, -1.0), lower_across=(1.0, 0.0)),
-}
-
-#: Squat start [deg]: phi1 from the shank COM travel (0.072 m, seed 000 Fig. 2 text),
-#: phi2 assumed, phi3 from the trunk COM travel (0.28 m) given phi2.
-SEED000_START_DEG = {"ankle": 17.0, "knee": 90.0, "hip": 89.0}
-#: Standing, trunk inclined 16 deg (seed 000 Section 3).
-SEED000_END_DEG = {"ankle": 0.0, "knee": 0.0, "hip": 16.0}
 
 BINDING_TOL = 1e-5
 """A normalised margin below this is reported as binding. Ipopt (tol 1e-8) leaves
@@ -160,88 +115,6 @@ _IPOPT_PLUGIN = {"print_time": False, "expand": True}
 _IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-8, "max_iter": 1000}
 _UNITS = {"peak_force": 1e3, "peak_pressure": 1e6, "energy": 1.0}  # NLP units kN, MPa, J
 _FLOW_UNIT = 1e-6  # energy epigraph in cm^3/s
-
-
-def seed000_motion(n_samples: int = 100, duration: float = 1.0) -> JointMotion:
-    """Seed 000's squat to stand: quintic, rest to rest (:data:`SEED000_START_DEG` to ``_END_DEG``)."""
-    start = {k: math.radians(v) for k, v in SEED000_START_DEG.items()}
-    end = {k: math.radians(v) for k, v in SEED000_END_DEG.items()}
-    return quintic_motion(start, end, duration, n_samples, names=JOINTS)
-
-
-def seed000_mounts(thigh_length: float, shank_length: float) -> dict[str, Mount]:
-    """Seed 000's mounting geometry (Eq. 2) with its dimensions assumed.
-
-    The seed gives the pin points symbolically only (its dimensions are
-    functions of stature from its ref. [37], not printed). Assumed [m]:
-    hip cylinder B-P with a* = 0.10 (B above the hip on the trunk), c* = 0.06
-    (anterior offset of B and P), a_t = 0.15 (P above the knee on the thigh);
-    knee cylinder E-I with b_t* = 0.08 (E below the hip), b_t = 0.05
-    (posterior offset of E and I), a_1 = 0.08 (I below the knee); ankle
-    cylinder J-M with a_2 = 0.12 (J at l_1 - a_1 - a_2 from the ankle),
-    b_l* = 0.06 (anterior offset of J), b_f* = 0.10 (M ahead of the ankle at
-    ankle height). The sides (anterior hip, posterior knee, anterior ankle)
-    follow the signs of c*, -b_t and b_t* in Eq. 2.
-    """
-    a_star, c_star, a_t = 0.10, 0.06, 0.15
-    bt_star, b_t, a_1 = 0.08, 0.05, 0.08
-    a_2, bl_star, bf_star = 0.12, 0.06, 0.10
-    return {
-        "ankle": Mount(bf_star, 0.0, shank_length - a_1 - a_2, bl_star),
-        "knee": Mount(a_1, -b_t, thigh_length - bt_star, -b_t),
-        "hip": Mount(thigh_length - a_t, c_star, a_star, c_star),
-    }
-
-
-def _interval(name: str, v) -> tuple[float, float]:
-    v = tuple(float(x) for x in v)
-    if len(v) != 2 or not all(math.isfinite(x) for x in v) or v[0] > v[1]:
-        raise ValueError(f"{name} must be a finite (min, max) with min <= max [m], got {v}")
-    return v
-
-
-@dataclass(frozen=True)
-class MountBox:
-    """Admissible pin positions of one cylinder: an interval per Mount coordinate [m].
-
-    A pin's box must exclude the joint centre (a pin on the axis has no lever).
-    """
-
-    lower_along: tuple[float, float]
-    lower_across: tuple[float, float]
-    upper_along: tuple[float, float]
-    upper_across: tuple[float, float]
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, _interval(f"MountBox.{f.name}", getattr(self, f.name)))
-        for side in ("lower", "upper"):
-            along, across = getattr(self, f"{side}_along"), getattr(self, f"{side}_across")
-            if along[0] <= 0 <= along[1] and across[0] <= 0 <= across[1]:
-                raise ValueError(f"MountBox: the {side} pin's box {along} x {across} contains the joint centre")
-
-    @property
-    def lo(self) -> np.ndarray:
-        """Lower bounds (4,) in :meth:`Mount.as_tuple` order [m]."""
-        return np.array([getattr(self, f.name)[0] for f in dataclasses.fields(self)])
-
-    @property
-    def hi(self) -> np.ndarray:
-        """Upper bounds (4,) [m]."""
-        return np.array([getattr(self, f.name)[1] for f in dataclasses.fields(self)])
-
-    def sample(self, rng: np.random.Generator) -> Mount:
-        """A uniformly random mount inside the box."""
-        return Mount(*(float(v) for v in rng.uniform(self.lo, self.hi)))
-
-
-#: Default boxes for a 1.75 m subject [m]: pins within the segments' extent,
-#: at most 8-12 cm off the segment axis, foot pin ahead of the ankle.
-DEFAULT_BOXES = {
-    "ankle": MountBox((0.04, 0.16), (-0.06, 0.04), (0.12, 0.36), (-0.10, 0.10)),
-    "knee": MountBox((0.04, 0.20), (-0.08, 0.08), (0.10, 0.36), (-0.08, 0.08)),
-    "hip": MountBox((0.08, 0.30), (-0.08, 0.08), (0.04, 0.20), (-0.12, 0.12)),
-}
 
 
 @dataclass(frozen=True, eq=False)
@@ -381,7 +254,7 @@ class MountingProblem:
         One per site.
     boxes : tuple of MountBox
         One per site.
-    sites : tuple of CylinderSite, default all of :data:`SQUAT_SITES`
+    sites : tuple of CylinderSite, default all of :data:`~exoopt.optimise.mounting_setup.SQUAT_SITES`
     legs : int, default 2
         Legs sharing the model's torques, each with its own cylinders.
     min_transmission_angle : float, default 20 deg
@@ -493,7 +366,7 @@ class MountingProblem:
             energy=np.array(energy), work=np.array(work))
 
     def seed_geometry(self) -> tuple[Mount, ...]:
-        """:func:`seed000_mounts` for this model's segment lengths, in site order."""
+        """:func:`~exoopt.optimise.mounting_setup.seed000_mounts` for this model's segment lengths, in site order."""
         mounts = seed000_mounts(self.model.l2, self.model.l1)
         return tuple(mounts[s.name] for s in self.sites)
 
@@ -731,67 +604,3 @@ class MountingProblem:
         mounts = tuple(Mount(*(float(v) for v in x[4 * c:4 * c + 4])) for c in range(len(self.sites)))
         return status, mounts, value, elapsed
 
-
-@dataclass(frozen=True)
-class CatalogueFit:
-    """One catalogue cylinder used at every site: its best mounting and where it fits.
-
-    ``fits``: site name -> no limit of that cylinder violated at the design
-    (at the least-violation iterate if the whole set-up is infeasible).
-    """
-
-    cylinder: HydraulicCylinder
-    design: MountingDesign
-    fits: dict
-
-
-def pareto_front(problem: MountingProblem, primary: str = "peak_force", secondary: str = "energy",
-                 n_points: int = 8, n_starts: int = 8, seed: int = 0,
-                 ends: Mapping[str, MountingDesign] | None = None) -> list[MountingDesign]:
-    """Epsilon-constraint front: minimise ``primary`` s.t. ``secondary <= eps``.
-
-    ``eps`` runs over ``n_points`` equal steps from the minimum of
-    ``secondary`` (relaxed by 1e-6 relative, so solver tolerance cannot make
-    the first point infeasible) to its value at the minimiser of
-    ``primary``. Every point starts from the previous one and both ends.
-    The ends are solved with ``n_starts`` random starts unless given in
-    ``ends`` (objective -> design, e.g. from earlier :meth:`MountingProblem.solve`
-    calls; other keys are ignored).
-
-    Raises
-    ------
-    RuntimeError
-        If either single-objective problem has no feasible solution.
-    """
-    if primary not in OBJECTIVES or secondary not in OBJECTIVES or primary == secondary:
-        raise ValueError(f"primary and secondary must be two different objectives of {OBJECTIVES}")
-    if not (isinstance(n_points, int) and n_points >= 2):
-        raise ValueError(f"n_points must be an integer >= 2, got {n_points!r}")
-    given = dict(ends or {})
-    ends = {k: given[k] if k in given else problem.solve(k, n_starts=n_starts, seed=seed)
-            for k in (primary, secondary)}
-    for k, d in ends.items():
-        if not d.optimal:
-            raise RuntimeError(f"cannot build the front: minimising {k} gave {d.status}, violated {d.violated}")
-    lo = ends[secondary].value * (1 + 1e-6)
-    hi = problem.evaluate(ends[primary].mounts).objective(secondary)
-    front = []
-    for e in np.linspace(lo, max(hi, lo), n_points):
-        starts = [ends[primary].mounts, ends[secondary].mounts]
-        if front and st.is_success(front[-1].status):
-            starts.insert(0, front[-1].mounts)
-        front.append(problem.solve(primary, {secondary: float(e)}, starts=starts))
-    return front
-
-
-def catalogue_choice(problem: MountingProblem, catalogue: Sequence[HydraulicCylinder],
-                     objective: str = "peak_pressure", n_starts: int = 8, seed: int = 0) -> list[CatalogueFit]:
-    """For each catalogue cylinder (at every site): the best mounting and at which sites it fits."""
-    out = []
-    for cyl in catalogue:
-        p = dataclasses.replace(problem, cylinders=(cyl,) * len(problem.sites))
-        d = p.solve(objective, n_starts=n_starts, seed=seed)
-        bad = {v.split(":")[0] for v in d.violated}
-        fits = {n: n not in bad for n in p.names}
-        out.append(CatalogueFit(cyl, d, fits))
-    return out

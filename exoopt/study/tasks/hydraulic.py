@@ -1,11 +1,11 @@
 """Hydraulic squat task: where to pin the hip, knee and ankle cylinders (seed 000).
 
-One case: the squat-to-stand motion of :mod:`exoopt.optimise.mounting`, the
+One case: the squat-to-stand motion of :mod:`exoopt.optimise.mounting_setup`, the
 cylinders chosen per joint (catalogue name or explicit data), a box of
 admissible pin positions per cylinder. The case minimises each objective
 (multi-started), traces an epsilon-constraint front (default peak force vs
 supply energy), evaluates seed 000's own mounting geometry (dimensions
-assumed, :func:`~exoopt.optimise.mounting.seed000_mounts`) for comparison
+assumed, :func:`~exoopt.optimise.mounting_setup.seed000_mounts`) for comparison
 and, optionally, tries every catalogue cylinder at all three joints.
 
 Tables
@@ -46,20 +46,16 @@ from ...actuators.hydraulic_cylinder import HydraulicCylinder, catalogue_cylinde
 from ...anthropometry import Subject
 from ...dynamics.sit_to_stand import from_subject
 from ...motion.quintic import quintic_motion
-from ...optimise.mounting import (
+from ...optimise.mounting import OBJECTIVES, VIOLATION_TOL, MountingDesign, MountingProblem
+from ...optimise.mounting_setup import (
     DEFAULT_BOXES,
     JOINTS,
-    OBJECTIVES,
     SEED000_END_DEG,
     SEED000_START_DEG,
     SQUAT_SITES,
-    VIOLATION_TOL,
     MountBox,
-    MountingDesign,
-    MountingProblem,
-    catalogue_choice,
-    pareto_front,
 )
+from ...optimise.mounting_studies import catalogue_choice, pareto_front
 from ..base import CaseResult, Strict
 
 Objective = Literal[OBJECTIVES]  # type: ignore[valid-type]

@@ -60,14 +60,18 @@ def test_dask_local_cluster_gives_bit_identical_tables(tmp_path, serial_tables):
         pd.testing.assert_frame_equal(ours, ref, check_exact=True)
 
 
-def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path, serial_tables):
-    cfg = write_config(tmp_path)
-    out = tmp_path / "r" / "exec_gait"
+def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
+    # cases of ~1 s each, so a kill after the second one lands mid-study on any machine
+    task = {**CONFIG["task"], "n_samples": 1500, "pareto": {"points": 8}}
+    cfg = write_config(tmp_path, study="kill", task=task)
+    run_study(cfg, tmp_path / "reference", quiet=True, workers=1)
+    out = tmp_path / "r" / "kill"
     proc = subprocess.Popen([sys.executable, "-m", "exoopt.cli", "run", str(cfg), "--out", str(tmp_path / "r"),
-                             "--quiet", "--workers", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
+                             "--quiet", "--no-report", "--workers", "1"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
     while time.time() < deadline and len(list((out / "cases").glob("*.json"))) < 2:
-        time.sleep(0.05)
+        time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     finished = {p.name for p in (out / "cases").glob("*.json")}
@@ -79,7 +83,7 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path, serial_tables
     assert all((out / "cases" / n).stat().st_mtime_ns == m for n, m in mtimes.items())
     cases, pareto = tables(out)
     assert cases["case_id"].is_unique
-    for ours, ref in zip((cases, pareto), serial_tables):
+    for ours, ref in zip((cases, pareto), tables(tmp_path / "reference" / "kill")):
         pd.testing.assert_frame_equal(ours, ref, check_exact=True)
     assert not list(out.glob("**/*.tmp"))
 

@@ -31,6 +31,11 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIGS, STUDIES = ROOT / "configs", ROOT / "studies"
 
 #: Absolute tolerance of a result-table cell against a fresh run, by the unit in its column header.
+#: The solvers are deterministic, so a fresh run on this machine repeats the numbers to ~1e-9; the
+#: tolerances cover (a) the rounding of the committed tables to three significant digits and (b) the
+#: solver tolerances (1e-6 to 1e-8) amplified on flat optima, where a front point or a knee can move
+#: along a nearly flat trade-off on another CPU or BLAS. A change of the model or of a default that
+#: moves a result by more than these fails the test.
 TOLERANCES = {"%": 1.0, "N m/rad": 1.0, "rad": 0.01, "N m": 0.1, "W": 0.1, "J": 0.05, "s": 0.01}
 #: Relative tolerance of a cell whose header has no unit (or another one).
 RELATIVE_TOLERANCE = 0.02

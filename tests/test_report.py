@@ -178,3 +178,97 @@ def test_html_report_renders_in_headless_chromium(gait, tmp_path):
     pixels = imread(shot)
     assert pixels.shape[:2] == (2000, 1280)
     assert len(np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0)) > 50  # text and figures, not blank
+
+
+# ---------------------------------------------------------------- sit-to-stand and hydraulic figures
+
+TINY_STS = {
+    "study": "tiny_sts",
+    "subject": {"height": 1.8, "mass": 70.0, "sex": "male"},
+    "task": {"kind": "sit_to_stand", "crutch_fraction": 0.0, "n_samples": 61, "topp_gridpoints": 40,
+             "timing": {"duration_factors": [1.5, 3.0], "n_eps": 2, "n_samples": 21}},
+    "sweep": {"task.crutch_fraction": [0.0, 0.3], "subject.mass": [60.0, 70.0]},
+}
+TINY_HYDRAULIC = {
+    "study": "tiny_hydraulic",
+    "subject": {"height": 1.75, "mass": 80.0, "sex": "male"},
+    "task": {"kind": "hydraulic_squat", "motion": {"n_samples": 20, "check_factor": 2}, "multistart": 1,
+             "objectives": ["peak_force", "energy"], "pareto": {"points": 2}, "catalogue": False},
+}
+
+
+def _run_and_report(spec: dict, root: Path):
+    cfg = root / f"{spec['study']}.yaml"
+    cfg.write_text(yaml.safe_dump(spec))
+    assert main(["run", str(cfg), "--out", str(root), "--quiet", "--no-report"]) == 0
+    out = root / spec["study"]
+    files, caught = _build_quietly(out)
+    return out, files, caught
+
+
+@pytest.fixture(scope="module")
+def sts(tmp_path_factory):
+    return _run_and_report(TINY_STS, tmp_path_factory.mktemp("sts"))
+
+
+@pytest.fixture(scope="module")
+def hydraulic(tmp_path_factory):
+    return _run_and_report(TINY_HYDRAULIC, tmp_path_factory.mktemp("hydraulic"))
+
+
+@pytest.mark.parametrize("which, prefixes", [
+    ("sts", ("crutch_effect", "timing_", "joints_")),
+    ("hydraulic", ("mounting_0", "cylinders_", "mounting_front_"))])
+def test_task_figures_are_written_without_warnings(which, prefixes, sts, hydraulic):
+    out, files, caught = {"sts": sts, "hydraulic": hydraulic}[which]
+    assert [str(w.message) for w in caught] == []
+    results = load_results(out)
+    pngs = [k for k in files if k.endswith(".png")]
+    stems = [Path(k).stem for k in pngs]
+    for prefix in prefixes:
+        assert any(s.startswith(prefix) for s in stems), (prefix, stems)
+    for k in pngs:
+        assert files[k].stat().st_size > 10_000 and files[k].with_suffix(".svg").stat().st_size > 10_000
+        got = _png_size(files[k])
+        assert abs(got[0] - FIGSIZE[0] * DPI) <= 1 and abs(got[1] - FIGSIZE[1] * DPI) <= 1, (k, got)
+    # every registered function draws, with axis labels and a title naming the study
+    with warnings.catch_warnings(), matplotlib.rc_context(STYLE):
+        warnings.simplefilter("error")
+        for f in PLOTS[results.kind]:
+            plots = f(results)
+            assert plots, f.__name__
+            for p in plots:
+                assert f"plots/{p.name}.png" in files and p.caption
+                assert any(ax.get_xlabel() for ax in p.figure.axes)
+                assert any(ax.get_ylabel() for ax in p.figure.axes)
+                assert p.figure.get_suptitle().startswith(results.study)
+
+
+def test_sit_to_stand_figures_show_the_crutch_lines_and_the_topp_end(sts):
+    results = load_results(sts[0])
+    from exoopt.report.sit_to_stand_plots import crutch_effect, timing_fronts
+
+    assert PLOTS["squat_timing"] == PLOTS["sit_to_stand"]
+    with matplotlib.rc_context(STYLE):
+        fig = crutch_effect(results)[0].figure
+        knee = fig.axes[0]
+        lines = [li for li in knee.get_lines() if not li.get_label().startswith("_")]
+        assert sorted(li.get_label() for li in lines) == ["mass = 60 kg", "mass = 70 kg"]
+        ok = results.ok_cases()
+        for li in lines:
+            rows = ok[ok["mass"] == float(li.get_label().split()[2])].sort_values("crutch_fraction")
+            np.testing.assert_allclose(li.get_ydata(), rows["peak_knee_Nm_per_kg"])
+        labels = [t.get_text() for p in timing_fronts(results) for t in p.figure.axes[0].get_legend().get_texts()]
+        assert any(t.startswith("TOPP-RA fastest") for t in labels)
+
+
+def test_hydraulic_stick_figure_draws_the_three_cylinders(hydraulic):
+    results = load_results(hydraulic[0])
+    from exoopt.report.hydraulic_plots import N_POSES, stick_figures
+
+    with matplotlib.rc_context(STYLE):
+        fig = stick_figures(results)[0].figure
+    assert len(fig.axes) == N_POSES
+    labels = {li.get_label() for li in fig.axes[0].get_lines()}
+    assert {"ankle cylinder", "knee cylinder", "hip cylinder"} <= labels
+    assert all(len(ax.texts) == 3 for ax in fig.axes)  # one force arrow per cylinder and pose

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from . import gait_plots, generic_plots
+from . import gait_plots, generic_plots, hydraulic_plots, sit_to_stand_plots
 from .figure import Plot
 from .results import Results
 
@@ -19,10 +19,17 @@ PlotFunction = Callable[[Results], list[Plot]]
 #: Figures of any kind: every numeric profile column over time, fronts of every objective pair.
 GENERIC: tuple[PlotFunction, ...] = (generic_plots.profiles_over_time, generic_plots.fronts)
 
+_SIT_TO_STAND = (sit_to_stand_plots.crutch_effect, sit_to_stand_plots.timing_fronts,
+                 sit_to_stand_plots.joint_profiles)
+
 #: Figures by task kind (``task.kind`` of the config), in report order.
 PLOTS: dict[str, tuple[PlotFunction, ...]] = {
     "gait": (gait_plots.reductions, gait_plots.pareto_fronts, gait_plots.torque_over_cycle,
              gait_plots.power_over_cycle, gait_plots.torque_angle, gait_plots.constraint_margins),
+    "sit_to_stand": _SIT_TO_STAND,
+    "squat_timing": _SIT_TO_STAND,
+    "hydraulic_squat": (hydraulic_plots.stick_figures, hydraulic_plots.cylinder_loads,
+                        hydraulic_plots.mounting_front),
 }
 
 

@@ -111,7 +111,7 @@ def load_results(path: Path) -> Results:
     """
     path = Path(path)
     manifest = json.loads((path / "manifest.json").read_text())
-    cases = pd.read_csv(path / "cases.csv", dtype={"reason": str})
+    cases = pd.read_csv(path / "cases.csv", dtype={"reason": str, "case_id": str})
     cases["reason"] = cases["reason"].fillna("")
     pareto_file = path / "pareto.parquet"
     pareto = pd.read_parquet(pareto_file) if pareto_file.exists() else pd.DataFrame()

@@ -1,0 +1,106 @@
+"""Figures of the sit-to-stand and squat timing studies (kinds ``sit_to_stand``, ``squat_timing``).
+
+Per case: joint angles and per-leg torques over the motion (profile columns
+``t_s``, ``<joint>_rad``, ``<joint>_torque_per_leg_Nm``) and the timing front
+(Pareto rows: duration vs energy and vs peak torque, the TOPP-RA fastest
+timing marked). Over the study: the crutch effect, peak knee and hip torque
+per kg of the subject against the crutch fraction (``cases.csv``), one line
+per group of the other sweep values (e.g. per subject mass).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..optimise import status as st
+from .figure import Plot, new_figure
+from .results import Results, groups, sweep_label, title
+
+JOINTS = ("ankle", "knee", "hip")
+CRUTCH = "task.crutch_fraction"
+_JOINT_COLOURS = {"ankle": "C2", "knee": "C0", "hip": "C1"}
+
+
+def joint_profiles(results: Results) -> list[Plot]:
+    """Per case: joint angles [deg] and per-leg joint torques [N m] over the motion."""
+    plots = []
+    for cid in results.ok_cases()["case_id"]:
+        p = results.profiles.get(cid)
+        if p is None or "t_s" not in p:
+            continue
+        joints = [j for j in JOINTS if f"{j}_rad" in p]
+        if not joints:
+            continue
+        fig = new_figure()
+        top, bottom = fig.subplots(2, 1, sharex=True)
+        for j in joints:
+            top.plot(p["t_s"], np.degrees(p[f"{j}_rad"]), c=_JOINT_COLOURS[j], label=j)
+            if f"{j}_torque_per_leg_Nm" in p:
+                bottom.plot(p["t_s"], p[f"{j}_torque_per_leg_Nm"], c=_JOINT_COLOURS[j], label=j)
+        bottom.axhline(0.0, c="0.5", lw=0.6)
+        top.set(ylabel="joint angle [deg]")
+        bottom.set(xlabel="time [s]", ylabel="torque per leg [N m]")
+        top.legend(loc="best", ncols=3)
+        fig.suptitle(title(results, sweep_label(results, cid), "joint angles and torques"))
+        plots.append(Plot(f"joints_{cid}", "Joint angles and torques",
+                          f"Joint angles and joint torques per leg over the motion of case {cid}", fig))
+    return plots
+
+
+def crutch_effect(results: Results) -> list[Plot]:
+    """Peak knee and hip torque per kg against the crutch fraction, one line per group (e.g. subject mass)."""
+    ok = results.ok_cases()
+    if CRUTCH not in results.sweep or ok["crutch_fraction"].nunique() < 2 \
+            or not {"peak_knee_Nm_per_kg", "peak_hip_Nm_per_kg"} <= set(ok):
+        return []
+    fig = new_figure()
+    axes = fig.subplots(1, 2, sharex=True)
+    grouped = groups(results, (CRUTCH,))
+    for i, (label, _, cids) in enumerate(grouped):
+        rows = ok.set_index("case_id").loc[cids].sort_values("crutch_fraction")
+        for ax, joint in zip(axes, ("knee", "hip")):
+            ax.plot(rows["crutch_fraction"], rows[f"peak_{joint}_Nm_per_kg"], marker="o", ms=3.5,
+                    c=f"C{i % 10}", label=label or "all cases")
+    for ax, joint in zip(axes, ("knee", "hip")):
+        ax.set(xlabel="crutch force [fraction of body weight]", ylabel=f"peak {joint} torque per leg [N m/kg]",
+               title=f"{joint}")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside right center")
+    fig.suptitle(title(results, "", "peak joint torque per kg vs crutch support"))
+    return [Plot("crutch_effect", "Crutch effect",
+                 "Peak knee and hip torque per leg and kg of the subject against the crutch force, "
+                 "one line per value of the other swept fields", fig)]
+
+
+def timing_fronts(results: Results) -> list[Plot]:
+    """Per case: duration vs energy and vs peak torque of the timing designs, TOPP-RA fastest marked."""
+    plots = []
+    for cid in results.ok_cases()["case_id"]:
+        d = results.designs(cid)
+        if d.empty or not {"duration", "energy", "peak_torque"} <= set(d):
+            continue
+        d = d[d["status"].map(st.is_success)] if "status" in d else d
+        d = d[np.isfinite(d["duration"]) & np.isfinite(d["energy"])]
+        if d.empty:
+            continue
+        front = d[d["pareto"].astype(bool)] if "pareto" in d else d
+        rest = d.drop(front.index)
+        topp = d[d["source"] == "toppra"] if "source" in d else d.iloc[:0]
+        fig = new_figure()
+        axes = fig.subplots(1, 2, sharex=True)
+        for ax, y, ylabel in zip(axes, ("energy", "peak_torque"), ("energy [J]", "peak drive torque [N m]")):
+            if not rest.empty:
+                ax.scatter(rest["duration"], rest[y], s=16, c="0.75", label="dominated")
+            f = front.sort_values("duration")
+            if not f.empty:
+                ax.plot(f["duration"], f[y], c="C0", lw=0.8, marker="o", ms=4, label="non-dominated")
+            if not topp.empty:
+                ax.scatter(topp["duration"], topp[y], marker="*", s=170, c="C3", edgecolors="k", linewidths=0.5,
+                           zorder=5, label=f"TOPP-RA fastest ({topp['duration'].iloc[0]:.2f} s)")
+            ax.set(xlabel="duration [s]", ylabel=ylabel)
+        axes[0].legend(loc="best")
+        fig.suptitle(title(results, sweep_label(results, cid), "timing front"))
+        plots.append(Plot(f"timing_{cid}", "Timing fronts",
+                          f"Timing designs of case {cid}: energy and peak drive torque against the duration; "
+                          "the star is the fastest feasible timing (TOPP-RA)", fig))
+    return plots
+

@@ -3,11 +3,16 @@
 #
 # Motion: the seed's simplified sigmoid sit-to-stand (Eqs. 3-4 without the
 # lean term), with representative parameters (the seed does not print its
-# fit; exoopt.motion.sit_to_stand.SEED001_REPRESENTATIVE); the unactuated
-# ankle holds the whole-body COG 8 cm ahead of the ankle (mid-foot, Eq. 5).
-# The crutch force acts vertically at the shoulder (Eq. 8), as a fraction of
-# the subject's body weight. Both legs are lumped; each knee and hip drive
-# carries half the lumped torque.
+# fit; exoopt.motion.sit_to_stand.SEED001_REPRESENTATIVE). The crutch force
+# acts vertically at the shoulder (Eq. 8), as a fraction of the subject's
+# body weight. The unactuated ankle holds the feet's static centre of
+# pressure 8 cm ahead of the ankle (mid-foot; seed: "the zero moment point
+# ... at a specific point in the support polygon of the feet"): with a
+# crutch the feet carry only W - F_c and push at
+# x_cop = (W x_cog - F_c x_shoulder) / (W - F_c), not at the COG
+# (quasi-static: inertial terms neglected, the seed's "static center of
+# gravity"); without a crutch it is the COG of Eq. 5. Both legs are
+# lumped; each knee and hip drive carries half the lumped torque.
 study: sit_to_stand_crutch
 description: Sit-to-stand torques, fastest feasible timing and timing front vs crutch support and user mass
 subject: {height: 1.80, mass: 78.0, sex: male}
@@ -24,7 +29,8 @@ task:
   direction: sit_to_stand
   simplified: true
   window: 3.2            # [s]
-  x_cog: 0.08            # [m] ahead of the ankle
+  balance: cop           # the ankle holds the feet's centre of pressure (cog: the whole-body COG)
+  x_balance: 0.08        # [m] ahead of the ankle
   crutch_fraction: 0.0   # swept below
   n_samples: 321
   topp_gridpoints: 100

@@ -3,7 +3,8 @@
 Finite differences: central, step h = 1e-5 s; truncation error h^2/6 |q'''|
 <= 1e-10 * 1e3 and round-off ~ 1e-16 / h = 1e-11 -> tolerance 1e-6 (rad/s,
 rad/s^2 scaled by the signal). The COG is checked with the Newton-Euler tree's
-own centre of mass (not Eq. 5) to 1e-9 m.
+own centre of mass (not Eq. 5) to 1e-9 m, the crutch-loaded centre of pressure
+with the tree's inverse dynamics (ankle joint reaction at rest) to 1e-9 m.
 """
 
 import types
@@ -13,10 +14,12 @@ import pytest
 from pydantic import ValidationError
 
 from exoopt.anthropometry import Subject
-from exoopt.dynamics.sit_to_stand import cog_x, from_subject, joint_torques, torques_per_leg
+from exoopt.dynamics.sit_to_stand import cog_x, crutch_force, from_subject, joint_torques, torques_per_leg
+from exoopt.dynamics.tree import columns, inverse_dynamics
 from exoopt.motion.quintic import quintic_motion
-from exoopt.motion.sit_to_stand import (JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, ankle_rates,
-                                        fit_sigmoids, hip_angle, knee_angle, sigmoid, sit_to_stand_motion)
+from exoopt.motion.sit_to_stand import (JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, ankle_for_cop,
+                                        ankle_rates, balanced_motion, fit_sigmoids, hip_angle, knee_angle, sigmoid,
+                                        sit_to_stand_motion)
 from exoopt.study.config import Attachment, SubjectConfig
 from exoopt.study.tasks.sit_to_stand import (SitToStandTask, SquatTimingTask, TimingConfig, pendulum_model, run,
                                              run_squat, squat_path)
@@ -123,6 +126,118 @@ def test_unreachable_cog_is_a_clear_error():
     assert np.isfinite(ankle_for_cog(MODEL, np.array([1.5]), np.array([1.4]), 0.3)).all()
 
 
+W = MODEL.total_mass * MODEL.gravity
+FORCES = [0.0, 0.15 * W, 0.3 * W, 0.5 * W]
+
+
+def shoulder_x(model, q):
+    p1, p2, p3 = q.T
+    return model.l1 * np.sin(p1) + model.l2 * np.sin(p1 - p2) + model.crutch_lever * np.sin(p1 - p2 + p3)
+
+
+@pytest.mark.parametrize("params", [FULL, FULL.simplified, FULL.reversed(3.2)], ids=["full", "simplified", "sit"])
+def test_cop_without_crutch_is_the_cog(params):
+    q2, qd2, qdd2 = knee_angle(params, T)
+    q3, qd3, qdd3 = hip_angle(params, T)
+    for x in (-0.03, 0.08, 0.15):
+        q1 = ankle_for_cog(MODEL, q2, q3, x)
+        np.testing.assert_allclose(ankle_for_cop(MODEL, q2, q3, x, 0.0), q1, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ankle_for_cop(MODEL, q2, q3, x, np.zeros_like(T)), q1, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ankle_rates(MODEL, q1, q2, q3, qd2, qd3, qdd2, qdd3, 0.0),
+                                   ankle_rates(MODEL, q1, q2, q3, qd2, qd3, qdd2, qdd3), rtol=0, atol=1e-12)
+        cop, cog = sit_to_stand_motion(MODEL, params, T, x), sit_to_stand_motion(MODEL, params, T, x, balance="cog")
+        np.testing.assert_allclose(np.hstack([cop.q, cop.qd, cop.qdd]), np.hstack([cog.q, cog.qd, cog.qdd]),
+                                   rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("force", FORCES, ids=["0", "0.15W", "0.3W", "0.5W"])
+@pytest.mark.parametrize("x_cop", [-0.03, 0.08, 0.15])
+@pytest.mark.parametrize("params", [FULL, FULL.simplified, FULL.reversed(3.2)], ids=["full", "simplified", "sit"])
+def test_ankle_holds_the_centre_of_pressure_of_the_tree(params, x_cop, force):
+    """The feet-fixed tree at rest: the world (feet) carries W - F and pushes at x_cop.
+
+    Newton-Euler at zero velocity and acceleration gives the force (fx, fy) and
+    moment (CCW) the feet apply to the shank at the ankle. The massless feet
+    are in equilibrium between that and the floor, so the floor pushes up
+    fy = W - F at x_p = moment / fy; the generalised ankle torque is
+    -moment (ankle axis sign -1), i.e. tau1 = -(W - F) x_cop.
+    """
+    m = sit_to_stand_motion(MODEL, params, T, x_cop, force)
+    zero = np.zeros_like(m.q)
+    res = inverse_dynamics(MODEL.tree(), columns(m.q), columns(zero), columns(zero), [crutch_force(MODEL, force)])
+    np.testing.assert_allclose(res.fx[0], 0.0, atol=1e-9)
+    np.testing.assert_allclose(res.fy[0], W - force, rtol=1e-12)
+    np.testing.assert_allclose(res.moment[0] / res.fy[0], x_cop, rtol=0, atol=1e-9)
+    tau = joint_torques(MODEL, m.q, zero, zero, force)
+    np.testing.assert_allclose(tau[:, 0], -(W - force) * x_cop, rtol=0, atol=1e-9 * W)
+    # the same point from the COG and the shoulder (the definition)
+    np.testing.assert_allclose((W * cog_x(MODEL, m.q) - force * shoulder_x(MODEL, m.q)) / (W - force), x_cop,
+                               rtol=0, atol=1e-9)
+    assert np.all(np.cos(m.q[:, 0]) > 0)  # upright
+
+
+@pytest.mark.parametrize("force", FORCES[1:], ids=["0.15W", "0.3W", "0.5W"])
+@pytest.mark.parametrize("params", [FULL, FULL.reversed(3.2)], ids=["full", "sit"])
+def test_cop_ankle_rates_match_finite_differences(params, force):
+    x = 0.08
+    m = sit_to_stand_motion(MODEL, params, T, x, force)
+
+    def ankle(t):
+        return (ankle_for_cop(MODEL, knee_angle(params, t)[0], hip_angle(params, t)[0], x, force),)
+    d1, _ = fd(ankle, T)
+    np.testing.assert_allclose(m.qd[:, 0], d1, atol=1e-6)
+    lo, hi = ankle(T - 1e-4)[0], ankle(T + 1e-4)[0]
+    np.testing.assert_allclose(m.qdd[:, 0], (hi - 2 * m.q[:, 0] + lo) / 1e-8,
+                               atol=1e-4 * max(1, np.abs(m.qdd[:, 0]).max()))
+    # the centre of pressure stands still to second order along the motion
+    def cop(q):
+        return (W * cog_x(MODEL, q) - force * shoulder_x(MODEL, q)) / (W - force)
+    plus, minus = cop(m.q + H * m.qd + 0.5 * H**2 * m.qdd), cop(m.q - H * m.qd + 0.5 * H**2 * m.qdd)
+    np.testing.assert_allclose((plus - minus) / (2 * H), 0.0, atol=1e-8)
+    np.testing.assert_allclose(plus - 2 * x + minus, 0.0, atol=1e-12)
+
+
+def test_cop_ankle_rates_with_a_varying_crutch_force():
+    """A per-sample force F(t) = F0 (1 + 0.5 sin(2 t)): the F' and F'' terms of the implicit derivative."""
+    params, x, f0 = FULL, 0.08, 0.25 * W
+
+    def force(t):
+        return f0 * (1 + 0.5 * np.sin(2 * t)), f0 * np.cos(2 * t), -2 * f0 * np.sin(2 * t)
+
+    def ankle(t):
+        return (ankle_for_cop(MODEL, knee_angle(params, t)[0], hip_angle(params, t)[0], x, force(t)[0]),)
+    f, fd1, fd2 = force(T)
+    m = balanced_motion(MODEL, T, knee_angle(params, T), hip_angle(params, T), x, f, crutch_force_rates=(fd1, fd2))
+    np.testing.assert_allclose(m.q[:, 0], ankle(T)[0], atol=1e-15)
+    d1, _ = fd(ankle, T)
+    np.testing.assert_allclose(m.qd[:, 0], d1, atol=1e-6)
+    lo, hi = ankle(T - 1e-4)[0], ankle(T + 1e-4)[0]
+    np.testing.assert_allclose(m.qdd[:, 0], (hi - 2 * m.q[:, 0] + lo) / 1e-8,
+                               atol=1e-4 * max(1, np.abs(m.qdd[:, 0]).max()))
+    # the rates are not those of a constant force
+    const = ankle_rates(MODEL, m.q[:, 0], m.q[:, 1], m.q[:, 2], m.qd[:, 1], m.qd[:, 2], m.qdd[:, 1], m.qdd[:, 2], f)
+    assert np.max(np.abs(const[0] - m.qd[:, 0])) > 1e-3
+    with pytest.raises(ValueError, match="varying crutch_force needs its crutch_force_rates"):
+        balanced_motion(MODEL, T, knee_angle(params, T), hip_angle(params, T), x, f)
+    with pytest.raises(ValueError, match="balance must be one of"):
+        balanced_motion(MODEL, T, knee_angle(params, T), hip_angle(params, T), x, balance="zmp")
+
+
+def test_cop_errors_are_clear():
+    knee, hip = np.array([1.5, 0.05]), np.array([1.75, 0.05])
+    with pytest.raises(ValueError, match=r"crutch force .* at sample 1 is not below the body weight .*feet would lift"):
+        ankle_for_cop(MODEL, knee, hip, 0.08, np.array([0.5 * W, W]))
+    with pytest.raises(ValueError, match="feet would lift"):
+        ankle_for_cop(MODEL, knee, hip, 0.08, 1.2 * W)
+    with pytest.raises(ValueError, match=r"no ankle angle holds the centre of pressure at x_cop = 0\.9000 m at sample 0 "
+                                         r"\(knee 1\.500 rad, hip 1\.750 rad, crutch force .* N\): .*can reach only"):
+        ankle_for_cop(MODEL, knee, hip, 0.9, 0.3 * W)
+    # a crutch carrying most of the weight: the only solution of the branch points the shank below the ankle
+    with pytest.raises(ValueError, match=r"no upright ankle angle .* 0\.70 W\).*moves the centre of pressure back"):
+        ankle_for_cop(MODEL, knee, hip, 0.08, 0.7 * W)
+    assert np.isfinite(ankle_for_cop(MODEL, knee, hip, 0.08, 0.5 * W)).all()
+
+
 def test_fit_recovers_the_sigmoids_and_reports_the_rmse():
     rng = np.random.default_rng(3)
     t = np.linspace(0.0, 3.2, 385)  # 120 Hz, as seed 001's motion capture
@@ -172,7 +287,10 @@ def test_sit_to_stand_task_runs_and_matches_the_model():
     res = run(study(task))
     s = res.summary
     model = pendulum_model(study(task))
-    m = sit_to_stand_motion(model, FULL.simplified, T, 0.08)
+    # the ankle holds the crutch-loaded centre of pressure by default
+    assert task.balance == "cop" and task.x_balance == 0.08
+    m = sit_to_stand_motion(model, FULL.simplified, T, 0.08, 0.15 * 60 * 9.81)
+    np.testing.assert_allclose(res.profile["ankle_rad"], m.q[:, 0], atol=1e-12)
     tau = torques_per_leg(joint_torques(model, m.q, m.qd, m.qdd, 0.15 * 60 * 9.81))
     assert s["peak_knee_Nm"] == pytest.approx(np.abs(tau[:, 1]).max(), rel=1e-12)
     assert s["peak_hip_Nm_per_kg"] == pytest.approx(np.abs(tau[:, 2]).max() / 60, rel=1e-12)
@@ -186,6 +304,13 @@ def test_sit_to_stand_task_runs_and_matches_the_model():
     exo = (Attachment(segment="thigh", mass=3.0, position=0.0), Attachment(segment="foot", mass=5.0, position=0.0))
     heavier = run(study(task.model_copy(update={"timing": TimingConfig(duration_factors=(), n_samples=11)}), exo=exo))
     assert heavier.summary["peak_knee_Nm"] > s["peak_knee_Nm"]
+    # balance: cog holds the whole-body COG instead (Eq. 5), whatever the crutch force
+    cog = run(study(task.model_copy(update={"balance": "cog",
+                                            "timing": TimingConfig(duration_factors=(), n_samples=11)})))
+    m = sit_to_stand_motion(model, FULL.simplified, T, 0.08, balance="cog")
+    np.testing.assert_allclose(cog.profile["ankle_rad"], m.q[:, 0], atol=1e-12)
+    tau = torques_per_leg(joint_torques(model, m.q, m.qd, m.qdd, 0.15 * 60 * 9.81))
+    assert cog.summary["peak_knee_Nm"] == pytest.approx(np.abs(tau[:, 1]).max(), rel=1e-12)
 
 
 def test_stand_to_sit_and_infeasible_cases_are_reported():
@@ -219,3 +344,9 @@ def test_squat_task_runs_from_the_seed_squat():
         SquatTimingTask(kind="squat_timing", timing=TimingConfig(shape="free"))
     with pytest.raises(ValidationError, match="11 values"):
         SitToStandTask(kind="sit_to_stand", sigmoid=(1.0, 2.0))
+    with pytest.raises(ValidationError, match="holds the whole-body COG"):
+        SitToStandTask(kind="sit_to_stand", crutch_fraction=0.2, timing=TimingConfig(shape="free"))
+    for ok in ({"balance": "cog"}, {"crutch_fraction": 0.0}):
+        SitToStandTask(kind="sit_to_stand", timing=TimingConfig(shape="free"), **{"crutch_fraction": 0.2, **ok})
+    with pytest.raises(ValidationError, match="x_cog"):
+        SitToStandTask(kind="sit_to_stand", x_cog=0.08)  # renamed x_balance

@@ -16,7 +16,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from .execute import Job, Outcome, execute_case, failed_outcome
 
-MAX_ATTEMPTS = 2  # a case running when its worker died is retried once
+MAX_ATTEMPTS = 2  # a case running when its worker died is retried once, alone
 
 
 def run_serial(jobs: list[Job]) -> Iterator[Outcome]:
@@ -29,47 +29,41 @@ def run_pool(jobs: list[Job], workers: int) -> Iterator[Outcome]:
     """Run the jobs on ``workers`` local processes.
 
     If a worker process dies (killed, out of memory, a crash in native code),
-    the pool is rebuilt; the cases that were running at that moment (known by
-    their start markers) are retried once and then recorded as failed; the
-    cases that were only queued are resubmitted without counting an attempt.
+    the pool breaks and every unfinished case comes back. The cases that were
+    *running* then (known by their start markers) are suspects: each is run
+    once more alone, in a pool of its own, so a case that kills its worker
+    again is recorded as failed without taking an innocent neighbour with it.
+    Cases that were only queued go back to the shared pool.
     """
-    attempts = {job.case_id: 0 for job in jobs}
-    pending = list(jobs)
     ctx = multiprocessing.get_context("forkserver")
+    pending = list(jobs)
     while pending:
-        shutil.rmtree(pending[0].inflight, ignore_errors=True)
-        unfinished = []
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futures = {pool.submit(execute_case, job): job for job in pending}
-            remaining = set(futures)
-            while remaining:
-                done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
-                for f in done:
-                    try:
-                        yield f.result()
-                    except BrokenProcessPool:
-                        unfinished.append(futures[f])
-        pending = yield from _after_worker_death(unfinished, attempts)
+        unfinished = yield from _pool_round(pending, workers, ctx)
+        suspects = [j for j in unfinished if (j.inflight / j.case_id).exists()] or unfinished
+        suspect_ids = {j.case_id for j in suspects}
+        pending = [j for j in unfinished if j.case_id not in suspect_ids]
+        for job in suspects:
+            alone = yield from _pool_round([job], 1, ctx)
+            if alone:
+                yield failed_outcome(job, "failed", f"worker process died while running the case "
+                                                    f"({MAX_ATTEMPTS} attempts)")
 
 
-def _after_worker_death(unfinished: list[Job], attempts: dict[str, int]):
-    """Count an attempt for the cases that were running; give up on those out of attempts.
-
-    Where no case left a start marker (the worker died before starting one),
-    every unfinished case counts an attempt, so the loop always ends.
-    """
-    running = {job.case_id for job in unfinished if (job.inflight / job.case_id).exists()}
-    suspects = running or {job.case_id for job in unfinished}
-    retry = []
-    for job in unfinished:
-        if job.case_id in suspects:
-            attempts[job.case_id] += 1
-            if attempts[job.case_id] >= MAX_ATTEMPTS:
-                yield failed_outcome(job, "failed", "worker process died while running the case "
-                                                    f"({attempts[job.case_id]} attempts)")
-                continue
-        retry.append(job)
-    return retry
+def _pool_round(jobs: list[Job], workers: int, ctx):
+    """Run ``jobs`` on a fresh pool; yield outcomes; return the jobs a broken pool did not finish."""
+    shutil.rmtree(jobs[0].inflight, ignore_errors=True)
+    unfinished = []
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        futures = {pool.submit(execute_case, job): job for job in jobs}
+        remaining = set(futures)
+        while remaining:
+            done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
+            for f in done:
+                try:
+                    yield f.result()
+                except BrokenProcessPool:
+                    unfinished.append(futures[f])
+    return unfinished
 
 
 def run_dask(jobs: list[Job], address: str | None, workers: int) -> Iterator[Outcome]:

@@ -39,8 +39,9 @@ def _grid(problem: SpringProblem):
     k = np.linspace(0.0, 200.0, GRID)[:, None, None]
     lo, hi = problem.phi_range
     phi0 = np.linspace(hi - problem.max_deflection, lo + problem.max_deflection, GRID)[None, :, None]
-    tau = c.tau_joint + k * (c.phi - phi0)
-    i = m.current(tau, c.qd, c.qdd)
+    tau_motor = c.tau_joint + k * (c.phi - phi0)
+    tau = m.drive_torque(tau_motor, c.qd, c.qdd)  # what peak_torque measures: with friction, rotor inertia
+    i = m.current(tau_motor, c.qd, c.qdd)
     p = m.electrical_power(i, c.qd)
     peak = np.abs(tau).max(axis=2)
     energy = (np.maximum(p, 0.0) * c.weights).sum(axis=2)

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
+from .store import write_profile
 from .tasks import TASKS
 
 if TYPE_CHECKING:
@@ -30,7 +31,11 @@ class CaseTimeout(Exception):
 
 @dataclass(frozen=True)
 class Job:
-    """A case to run: its id, sweep values, validated config and where to leave a start marker."""
+    """A case to run: its id, sweep values, validated config and where to leave a start marker.
+
+    ``profiles``: where the worker writes the case's profile itself (workers on this
+    machine); None returns it to the parent (Dask workers may not share the disk).
+    """
 
     case_id: str
     values: dict
@@ -38,6 +43,7 @@ class Job:
     config_hash: str
     timeout: float | None
     inflight: Path
+    profiles: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -104,5 +110,8 @@ def execute_case(job: Job) -> Outcome:
     summary = {"case_id": job.case_id, **short, "status": "ok", "reason": "", **result.summary,
                "wall_time_s": time.perf_counter() - t0}
     pareto = [{"case_id": job.case_id, **short, **row} for row in result.pareto]
-    return Outcome(job.case_id, {"config_hash": job.config_hash, "summary": summary, "pareto": pareto},
-                   result.profile)
+    profile = result.profile
+    if job.profiles is not None and profile is not None:
+        write_profile(job.profiles, job.case_id, profile)
+        profile = None
+    return Outcome(job.case_id, {"config_hash": job.config_hash, "summary": summary, "pareto": pareto}, profile)

@@ -36,6 +36,8 @@ def run_pool(jobs: list[Job], workers: int) -> Iterator[Outcome]:
     Cases that were only queued go back to the shared pool.
     """
     ctx = multiprocessing.get_context("forkserver")
+    # the fork server imports exoopt (casadi, cvxpy, ...) once; workers fork from it ready to run
+    ctx.set_forkserver_preload(["exoopt.study.execute"])
     pending = list(jobs)
     while pending:
         unfinished = yield from _pool_round(pending, workers, ctx)

@@ -100,10 +100,11 @@ def run_study(path: str | Path, out_root: str | Path = "results", resume: bool =
     started = datetime.now(timezone.utc).isoformat()
     timeout = case_timeout if case_timeout is not None else study.run.case_timeout
     ids = [case_id(i, values) for i, (values, _) in enumerate(cases)]
-    jobs = [Job(cid, values, case, digest, timeout, out / ".inflight")
-            for cid, (values, case) in zip(ids, cases) if cid not in done]
     n_workers = workers or study.run.workers or os.cpu_count() or 1
-    if dask or study.run.executor == "dask":
+    on_dask = bool(dask) or study.run.executor == "dask"
+    jobs = [Job(cid, values, case, digest, timeout, out / ".inflight", None if on_dask else out / "profiles")
+            for cid, (values, case) in zip(ids, cases) if cid not in done]
+    if on_dask:
         outcomes = run_dask(jobs, dask or study.run.dask_address, n_workers)
     elif study.run.executor == "serial" or n_workers == 1:
         outcomes = run_serial(jobs)

@@ -20,24 +20,33 @@ import pandas as pd
 
 
 def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the whole new one."""
+    """Write ``text`` to ``path`` so that readers see the old file or the whole new one.
+
+    Atomic against the process being killed at any moment (write to a temporary file in
+    the same folder, then rename). It does not fsync: surviving a power cut is not promised,
+    and fsync per case made the writer the bottleneck of parallel studies.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
 
 
+def write_profile(profiles: Path, case_id: str, profile: pd.DataFrame) -> None:
+    """Store a case's time series, ``profiles/<case_id>.csv``."""
+    atomic_write_text(profiles / f"{case_id}.csv", profile.to_csv(index=False))
+
+
 def write_case(out: Path, case_id: str, record: dict, profile: pd.DataFrame | None) -> None:
-    """Store one finished case: the profile first, then the JSON record that marks it done."""
+    """Store one finished case: the profile first (unless its worker wrote it), then the
+    JSON record that marks the case done."""
     if profile is not None:
-        atomic_write_text(out / "profiles" / f"{case_id}.csv", profile.to_csv(index=False))
+        write_profile(out / "profiles", case_id, profile)
     atomic_write_text(out / "cases" / f"{case_id}.json", json.dumps(record, indent=1, default=float))
 
 

@@ -9,7 +9,6 @@ without an optimiser), and reaches a worse value than the exact optimum.
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +19,8 @@ from exoopt.optimise.convex import LoadCase, SpringProblem
 from exoopt.optimise.pareto import epsilon_front
 from exoopt.study.config import load_study
 from exoopt.study.tasks.gait_load import gait_load
+
+from clock import best_time  # benchmarks/, on the path when run by benchmarks/run.py
 
 GRID = 200
 
@@ -49,28 +50,21 @@ def _grid(problem: SpringProblem):
     return np.where(feasible, peak, np.inf), np.where(feasible, energy, np.inf)
 
 
-def _best_time(fn, repeats: int) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def bench() -> list[dict]:
     problem = _problem()
     rows = []
-    grid_time = _best_time(lambda: _grid(problem), 3)
+    grid_time = best_time(lambda: _grid(problem), 3)
     peak_grid, energy_grid = _grid(problem)
     for objective, grid_value in (("peak_torque", peak_grid.min()), ("step_energy", energy_grid.min())):
         problem.solve(objective)  # build (compile) once
-        solve_time = _best_time(lambda: problem.solve(objective), 10)
+        solve_time = best_time(lambda: problem.solve(objective), 10)
         value = problem.solve(objective).value
         rows.append({"name": f"one convex optimum ({objective}), 500 samples, built problem",
                      "seconds": solve_time, "baseline": f"{GRID}x{GRID} grid search", "baseline_seconds": grid_time,
                      "note": f"optimum {value:.4f} vs grid {grid_value:.4f} (target <= 20 ms)"})
-    front_time = _best_time(lambda: epsilon_front(problem, "peak_torque", "step_energy", 20), 3)
+    front_time = best_time(lambda: epsilon_front(problem, "peak_torque", "step_energy", 20), 3)
     rows.append({"name": "20-point front peak_torque vs step_energy, 500 samples",
                  "seconds": front_time, "baseline": f"{GRID}x{GRID} grid, both objectives",
                  "baseline_seconds": grid_time, "note": "target <= 0.5 s"})

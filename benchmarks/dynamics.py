@@ -8,7 +8,6 @@ on one core.
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pinocchio as pin
@@ -16,16 +15,11 @@ import pinocchio as pin
 from exoopt.dynamics.numeric import inverse_dynamics_samples
 from exoopt.dynamics.sit_to_stand import TriplePendulum
 
+from clock import best_time  # benchmarks/, on the path when run by benchmarks/run.py
+
 N = 100_000
 
 
-def _best(fn, repeats: int = 5) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def _pinocchio_model(model: TriplePendulum) -> pin.Model:
@@ -51,8 +45,8 @@ def bench() -> list[dict]:
     q, qd, qdd = (rng.uniform(-1.5, 1.5, (N, 3)) for _ in range(3))
     pm = _pinocchio_model(model)
     data = pm.createData()
-    ours = _best(lambda: inverse_dynamics_samples(tree, q, qd, qdd))
-    ref = _best(lambda: [pin.rnea(pm, data, q[j], qd[j], qdd[j]) for j in range(N)], repeats=2)
+    ours = best_time(lambda: inverse_dynamics_samples(tree, q, qd, qdd))
+    ref = best_time(lambda: [pin.rnea(pm, data, q[j], qd[j], qdd[j]) for j in range(N)], repeats=2)
     check = np.array([pin.rnea(pm, data, q[j], qd[j], qdd[j]) for j in range(0, N, 997)])
     err = np.abs(inverse_dynamics_samples(tree, q[::997], qd[::997], qdd[::997]) - check).max()
     return [{

@@ -19,6 +19,8 @@ from exoopt.metrics import motor_metrics, quadrature_weights
 from exoopt.optimise import status as st
 from exoopt.optimise.convex import CONVEX_OBJECTIVES, LoadCase, SpringProblem
 
+from spring_cases import FAST, SLOW, gait
+
 # Solvers stop at ~1e-8 relative (HiGHS, Clarabel, polished OSQP); 1e-6 leaves
 # margin for conditioning while still far below the grid resolution effects.
 VALUE_RTOL = 1e-6
@@ -34,19 +36,6 @@ FEAS_TOL = 1e-6
 RMS_KEYS = ("rms_torque", "rms_power")
 
 
-def gait(n=200, period=1.2, inertia=2.0, mgl=25.0, amp=0.35, mean=0.15, a2=0.05, name="gait"):
-    """Periodic hip-like motion: two harmonics, inertia plus a gravity-like term."""
-    w = 2 * np.pi / period
-    t = np.arange(n) * period / n
-    phi = mean + amp * np.sin(w * t) + a2 * np.sin(2 * w * t + 0.5)
-    qd = amp * w * np.cos(w * t) + 2 * w * a2 * np.cos(2 * w * t + 0.5)
-    qdd = -amp * w**2 * np.sin(w * t) - 4 * w**2 * a2 * np.sin(2 * w * t + 0.5)
-    tau = inertia * qdd + mgl * np.sin(phi)
-    return LoadCase(t, phi, qd, qdd, tau, quadrature_weights(t, period), name)
-
-
-SLOW = gait(name="slow")
-FAST = gait(period=1.0, amp=0.3, mean=0.1, a2=0.03, name="fast")
 
 
 def grid_values(problem, objective, K, PHI0, eps=None):

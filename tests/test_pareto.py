@@ -7,11 +7,13 @@ import pandas as pd
 import pytest
 
 from exoopt.actuators.geared_motor import SEED001_DRIVE
-from exoopt.metrics import motor_metrics, quadrature_weights
+from exoopt.metrics import motor_metrics
 from exoopt.optimise import nlp
 from exoopt.optimise import status as st
-from exoopt.optimise.convex import LoadCase, SpringDesign, SpringProblem
+from exoopt.optimise.convex import SpringDesign, SpringProblem
 from exoopt.optimise.pareto import design_table, epsilon_front, knee_point, non_dominated
+
+from spring_cases import FAST, SLOW
 
 # Ipopt (tol 1e-10) and the convex solvers reach ~1e-8 relative; 1e-6 leaves
 # margin for conditioning.
@@ -22,19 +24,6 @@ VALUE_RTOL = 1e-6
 SPRING_TORQUE_TOL = 0.1
 
 
-def gait(n=200, period=1.2, inertia=2.0, mgl=25.0, amp=0.35, mean=0.15, a2=0.05, name="gait"):
-    """Periodic hip-like motion: two harmonics, inertia plus a gravity-like term."""
-    w = 2 * np.pi / period
-    t = np.arange(n) * period / n
-    phi = mean + amp * np.sin(w * t) + a2 * np.sin(2 * w * t + 0.5)
-    qd = amp * w * np.cos(w * t) + 2 * w * a2 * np.cos(2 * w * t + 0.5)
-    qdd = -amp * w**2 * np.sin(w * t) - 4 * w**2 * a2 * np.sin(2 * w * t + 0.5)
-    tau = inertia * qdd + mgl * np.sin(phi)
-    return LoadCase(t, phi, qd, qdd, tau, quadrature_weights(t, period), name)
-
-
-SLOW = gait(name="slow")
-FAST = gait(period=1.0, amp=0.3, mean=0.1, a2=0.03, name="fast")
 
 
 def rms_power_grid(problem, K, PHI0):

@@ -128,3 +128,46 @@ def test_codesign_inputs_are_checked():
         problem.solve("rms_power")
     with pytest.raises(ValueError, match="outside duration_bounds"):
         problem.solve(duration=100.0)
+
+
+def test_sit_to_stand_codesign_section_is_strict_and_unlisted_when_default():
+    """task.codesign: disabled by default and then not serialised (existing configs keep their hash)."""
+    from pydantic import ValidationError
+
+    from exoopt.study.tasks.sit_to_stand import CodesignConfig, SitToStandTask
+
+    task = SitToStandTask(kind="sit_to_stand")
+    assert task.codesign == CodesignConfig() and not task.codesign.enabled
+    assert "codesign" not in task.model_dump() and "codesign" not in task.model_dump_json()
+    on = SitToStandTask(kind="sit_to_stand", codesign={"enabled": True, "max_deflection": 0.9})
+    assert on.model_dump()["codesign"]["max_deflection"] == 0.9
+    assert SitToStandTask.model_validate(on.model_dump()) == on
+    for bad in ({"enabled": True, "typo": 1}, {"duration_factors": [0.5]}, {"objective": "duration"},
+                {"max_deflection": 0.0}, {"n_starts": 0}):
+        with pytest.raises(ValidationError):
+            SitToStandTask(kind="sit_to_stand", codesign=bad)
+
+
+def test_sit_to_stand_task_adds_the_codesign_rows_and_summary(tmp_path):
+    """A small enabled case: rows per duration for both spring sets, summary = best of each set."""
+    from exoopt.study.config import Study
+    from exoopt.study.tasks.sit_to_stand import run
+
+    study = Study.model_validate({
+        "study": "cd", "seed": 3, "subject": {"height": 1.78, "mass": MASS, "sex": "male"},
+        "task": {"kind": "sit_to_stand", "crutch_fraction": 0.15, "n_samples": 61, "topp_gridpoints": 40,
+                 "timing": {"duration_factors": [1.5], "n_eps": 2, "n_samples": 41},
+                 "codesign": {"enabled": True, "max_deflection": 0.9, "duration_factors": [1.0, 2.0],
+                              "n_starts": 3}}})
+    res = run(study)
+    rows = [r for r in res.pareto if str(r.get("source", "")).startswith("codesign")]
+    assert sorted({r["source"] for r in rows}) == ["codesign free", "codesign none"]
+    assert len(rows) == 2 * (2 + 1) and all(st.is_success(r["status"]) for r in rows)
+    for r in rows:
+        assert {"duration", "energy", "peak_torque", "k_knee", "phi0_knee", "k_hip", "phi0_hip"} <= set(r)
+    s = res.summary
+    best = {g: min(r["energy"] for r in rows if r["source"] == f"codesign {g}") for g in ("none", "free")}
+    assert s["codesign_energy_rigid_J"] == pytest.approx(best["none"])
+    assert s["codesign_energy_spring_J"] == pytest.approx(best["free"])
+    assert s["codesign_saving_pct"] == pytest.approx(100 * (1 - best["free"] / best["none"]))
+    assert s["codesign_saving_pct"] > 20 and s["codesign_knee_rate"] > 0

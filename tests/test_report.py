@@ -189,6 +189,14 @@ TINY_STS = {
              "timing": {"duration_factors": [1.5, 3.0], "n_eps": 2, "n_samples": 21}},
     "sweep": {"task.crutch_fraction": [0.0, 0.3], "subject.mass": [60.0, 70.0]},
 }
+TINY_CODESIGN = {
+    "study": "tiny_codesign",
+    "subject": {"height": 1.8, "mass": 60.0, "sex": "male"},
+    "task": {"kind": "sit_to_stand", "crutch_fraction": 0.15, "n_samples": 61, "topp_gridpoints": 40,
+             "timing": {"duration_factors": [1.5], "n_eps": 2, "n_samples": 21},
+             "codesign": {"enabled": True, "duration_factors": [1.0, 2.0], "n_starts": 2}},
+    "sweep": {"task.codesign.max_deflection": [0.7, 0.9]},
+}
 TINY_HYDRAULIC = {
     "study": "tiny_hydraulic",
     "subject": {"height": 1.75, "mass": 80.0, "sex": "male"},
@@ -212,15 +220,21 @@ def sts(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
+def codesign(tmp_path_factory):
+    return _run_and_report(TINY_CODESIGN, tmp_path_factory.mktemp("codesign"))
+
+
+@pytest.fixture(scope="module")
 def hydraulic(tmp_path_factory):
     return _run_and_report(TINY_HYDRAULIC, tmp_path_factory.mktemp("hydraulic"))
 
 
 @pytest.mark.parametrize("which, prefixes", [
     ("sts", ("crutch_effect", "timing_", "joints_")),
+    ("codesign", ("codesign_energy", "timing_", "joints_")),
     ("hydraulic", ("mounting_0", "cylinders_", "mounting_front_"))])
-def test_task_figures_are_written_without_warnings(which, prefixes, sts, hydraulic):
-    out, files, caught = {"sts": sts, "hydraulic": hydraulic}[which]
+def test_task_figures_are_written_without_warnings(which, prefixes, request):
+    out, files, caught = request.getfixturevalue(which)
     assert [str(w.message) for w in caught] == []
     results = load_results(out)
     pngs = [k for k in files if k.endswith(".png")]
@@ -236,7 +250,9 @@ def test_task_figures_are_written_without_warnings(which, prefixes, sts, hydraul
         warnings.simplefilter("error")
         for f in PLOTS[results.kind]:
             plots = f(results)
-            assert plots, f.__name__
+            # the co-design figure needs task.codesign.enabled (tiny_codesign), the crutch lines a crutch sweep
+            optional = {"sts": ("codesign_energy",), "codesign": ("crutch_effect",)}.get(which, ())
+            assert plots or f.__name__ in optional, f.__name__
             for p in plots:
                 assert f"plots/{p.name}.png" in files and p.caption
                 assert any(ax.get_xlabel() for ax in p.figure.axes)
@@ -260,6 +276,33 @@ def test_sit_to_stand_figures_show_the_crutch_lines_and_the_topp_end(sts):
             np.testing.assert_allclose(li.get_ydata(), rows["peak_knee_Nm_per_kg"])
         labels = [t.get_text() for p in timing_fronts(results) for t in p.figure.axes[0].get_legend().get_texts()]
         assert any(t.startswith("TOPP-RA fastest") for t in labels)
+
+
+def test_codesign_figure_shows_the_energy_with_and_without_springs(codesign):
+    from exoopt.report.sit_to_stand_plots import codesign_energy, timing_fronts
+
+    results = load_results(codesign[0])
+    assert "plots/codesign_energy.png" in codesign[1] and codesign[1]["plots/codesign_energy.png"].is_file()
+    assert [str(w.message) for w in codesign[2]] == []
+    with matplotlib.rc_context(STYLE):
+        ax = codesign_energy(results)[0].figure.axes[0]
+        lines = {li.get_label(): li for li in ax.get_lines() if not li.get_label().startswith("_")}
+        # the timing front leaves the co-design rows out
+        fronts = timing_fronts(results)
+    # one rigid front (it does not depend on the deflection limit), a sprung one per case
+    assert sorted(lines) == ["max_deflection = 0.7, with springs", "max_deflection = 0.9, with springs",
+                             "no springs (every case)"]
+    ok = results.ok_cases().set_index("max_deflection")
+    rigid, sprung = (lines[w] for w in ("no springs (every case)", "max_deflection = 0.9, with springs"))
+    assert len(rigid.get_xdata()) == 2 and np.all(sprung.get_ydata() < rigid.get_ydata())
+    assert ok.loc[0.7, "codesign_saving_pct"] == pytest.approx(0.0, abs=1e-3)  # 0.7 rad cannot span the knee
+    assert ok.loc[0.9, "codesign_saving_pct"] > 20
+    # the summary's best is the free-duration optimum, no worse than any fixed duration
+    assert ok.loc[0.9, "codesign_energy_spring_J"] <= sprung.get_ydata().min() * (1 + 1e-6)
+    for p in fronts:
+        durations = np.concatenate([li.get_xdata() for li in p.figure.axes[0].get_lines()])
+        timing = results.pareto[~results.pareto["source"].str.startswith("codesign")]
+        assert set(np.round(durations, 9)) <= set(np.round(timing["duration"], 9))
 
 
 def test_hydraulic_stick_figure_draws_the_three_cylinders(hydraulic):

@@ -5,7 +5,10 @@ Per case: joint angles and per-leg torques over the motion (profile columns
 (Pareto rows: duration vs energy and vs peak torque, the TOPP-RA fastest
 timing marked). Over the study: the crutch effect, peak knee and hip torque
 per kg of the subject against the crutch fraction (``cases.csv``), one line
-per group of the other sweep values (e.g. per subject mass).
+per group of the other sweep values (e.g. per subject mass). With
+``task.codesign`` enabled: energy against the duration with and without the
+optimised parallel springs (Pareto rows ``source`` "codesign none" / "codesign
+free"), one colour per case.
 """
 
 from __future__ import annotations
@@ -19,6 +22,12 @@ from .results import Results, groups, sweep_label, title
 JOINTS = ("ankle", "knee", "hip")
 CRUTCH = "task.crutch_fraction"
 _JOINT_COLOURS = {"ankle": "C2", "knee": "C0", "hip": "C1"}
+CODESIGN = ("codesign none", "codesign free")
+
+
+def _timing_rows(d):
+    """Pareto rows of the timing front (without the co-design rows)."""
+    return d[~d["source"].isin(CODESIGN)] if "source" in d else d
 
 
 def joint_profiles(results: Results) -> list[Plot]:
@@ -75,7 +84,7 @@ def timing_fronts(results: Results) -> list[Plot]:
     """Per case: duration vs energy and vs peak torque of the timing designs, TOPP-RA fastest marked."""
     plots = []
     for cid in results.ok_cases()["case_id"]:
-        d = results.designs(cid)
+        d = _timing_rows(results.designs(cid))
         if d.empty or not {"duration", "energy", "peak_torque"} <= set(d):
             continue
         d = d[d["status"].map(st.is_success)] if "status" in d else d
@@ -104,3 +113,50 @@ def timing_fronts(results: Results) -> list[Plot]:
                           "the star is the fastest feasible timing (TOPP-RA)", fig))
     return plots
 
+
+
+def codesign_energy(results: Results) -> list[Plot]:
+    """Energy against the duration without springs (dashed) and with the optimised springs (solid), per case.
+
+    Fixed-duration co-design rows as lines, the free-duration optimum of each
+    as a marker; empty without co-design rows.
+    """
+    p = results.pareto
+    if p.empty or "source" not in p or not p["source"].isin(CODESIGN).any():
+        return []
+    p = p[p["source"].isin(CODESIGN) & p["status"].map(st.is_success)]
+    p = p[np.isfinite(p["duration"]) & np.isfinite(p["energy"])]
+    if p.empty:
+        return []
+    fig = new_figure()
+    ax = fig.subplots()
+
+    def split(r):
+        free_t = r["objective"].str.contains("free duration")
+        return r[~free_t].sort_values("duration"), r[free_t]
+    cases = [(i, cid, p[p["case_id"] == cid]) for i, cid in enumerate(results.ok_cases()["case_id"])]
+    cases = [c for c in cases if not c[2].empty]
+    rigid = [split(r[r["source"] == CODESIGN[0]]) for _, _, r in cases]
+    # the rigid front does not depend on the spring settings: drawn once when every case has the same
+    xy = ["duration", "energy"]
+    same = all(len(f) == len(rigid[0][0]) and np.allclose(f[xy], rigid[0][0][xy]) for f, _ in rigid)
+    for n, (i, cid, rows) in enumerate(cases):
+        colour, label = f"C{i % 10}", sweep_label(results, cid) or cid
+        for source, style in zip(CODESIGN, ("--", "-")):
+            fixed, free = split(rows[rows["source"] == source])
+            sprung = source == CODESIGN[1]
+            if not sprung and same and n > 0:
+                continue
+            c = "k" if not sprung and same else colour
+            name = "no springs (every case)" if not sprung and same else \
+                f"{label}, {'with springs' if sprung else 'no springs'}"
+            ax.plot(fixed["duration"], fixed["energy"], ls=style, c=c, marker="o", ms=3.5, label=name)
+            ax.scatter(free["duration"], free["energy"], marker="*" if sprung else "D",
+                       s=90, c=c, edgecolors="k", linewidths=0.5, zorder=5)
+    ax.set(xlabel="duration [s]", ylabel="supplied energy [J]", ylim=(0, None))
+    ax.legend(loc="best", fontsize="small")
+    fig.suptitle(title(results, "", "what the parallel springs buy"))
+    return [Plot("codesign_energy", "Co-design: what the springs buy",
+                 "Supplied energy against the movement duration with rigid drives (dashed) and with the knee "
+                 "and hip parallel springs optimised at each duration (solid), one colour per case; markers: "
+                 "the free-duration optimum (diamond rigid, star sprung)", fig)]

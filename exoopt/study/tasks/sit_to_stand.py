@@ -25,7 +25,7 @@ from typing import Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_serializer, model_validator
 
 from ...actuators.geared_motor import GearedMotor
 from ...actuators.parallel_spring import ParallelSpring
@@ -36,6 +36,7 @@ from ...motion.quintic import quintic_coefficients
 from ...motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, sit_to_stand_motion
 from ...motion.trajectory import JointMotion
 from ...optimise import status as st
+from ...optimise.codesign import CodesignProblem, codesign_front
 from ...optimise.collocation import predictive_motion
 from ...optimise.drives import Drive, motion_metrics
 from ...optimise.timing import TimingProblem, flag_pareto, scaled_path, sit_to_stand_family, timing_front
@@ -78,6 +79,26 @@ class DriveSection(Strict):
     nominal_torque: float = Field(49.4, gt=0, description="continuous torque of one drive [N m] (seed 001 Table 2)")
 
 
+class CodesignConfig(Strict):
+    """Knee and hip parallel springs optimised with the duration (:mod:`exoopt.optimise.codesign`)."""
+
+    enabled: bool = Field(False, description="add the co-design fronts (springs none / free) to the case")
+    max_deflection: float = Field(0.7, gt=0, description="spring deflection limit |phi - phi0| [rad] "
+                                                         "(seed 001: 0.7 rad)")
+    duration_factors: tuple[float, ...] = Field(
+        (1.0, 1.3, 1.8, 2.5, 3.5), description="front durations as multiples of the rigid drives' fastest [-]")
+    objective: Literal["energy", "peak_torque"] = Field("energy", description="minimised at each duration")
+    n_starts: int = Field(4, ge=1, le=50, description="Ipopt starts with free springs (seeded by study.seed)")
+    max_rate: float = Field(200.0, gt=0, description="upper bound of each spring rate per drive [N m/rad]")
+
+    @field_validator("duration_factors")
+    @classmethod
+    def _factors(cls, v):
+        if not v or any(f < 1.0 for f in v):
+            raise ValueError("duration_factors must be >= 1 (multiples of the fastest duration)")
+        return v
+
+
 class SitToStandTask(Strict):
     kind: Literal["sit_to_stand"]
     direction: Literal["sit_to_stand", "stand_to_sit"] = "sit_to_stand"
@@ -99,6 +120,15 @@ class SitToStandTask(Strict):
     topp_gridpoints: int = Field(100, ge=10, le=5000, description="TOPP-RA gridpoints")
     drives: DriveSection = DriveSection()
     timing: TimingConfig = TimingConfig()
+    codesign: CodesignConfig = CodesignConfig()
+
+    @model_serializer(mode="wrap")
+    def _default_codesign_unlisted(self, handler):
+        # the default (disabled) section is not written, so configs without it keep their hash and manifest
+        data = handler(self)
+        if isinstance(data, dict) and self.codesign == CodesignConfig():
+            data.pop("codesign", None)
+        return data
 
     @field_validator("sigmoid")
     @classmethod
@@ -185,6 +215,34 @@ def _timing(model, path, drives, forces, task, family, subject_mass) -> tuple[di
     return summary, rows, topp
 
 
+def _codesign(model, path, drives, forces, task, seed) -> tuple[dict, list[dict]]:
+    """Co-design fronts (``source`` "codesign none" / "codesign free") and the best of each in the summary."""
+    cfg = task.codesign
+    problem = CodesignProblem(model.tree(), path, drives, ("knee", "hip"), forces, n_samples=task.timing.n_samples,
+                              duration_bounds=(0.2, task.timing.max_duration), rate_bounds=(0.0, cfg.max_rate),
+                              max_deflection=cfg.max_deflection)
+    rows = [{"source": f"codesign {r['springs']}", **r}
+            for r in codesign_front(problem, cfg.duration_factors, cfg.objective, cfg.n_starts, seed)]
+    value, unit = ("energy", "J") if cfg.objective == "energy" else ("peak_torque", "Nm")
+
+    def best(springs):
+        ok = [r for r in rows if r["springs"] == springs and st.is_success(r["status"])]
+        return min(ok, key=lambda r: r[value], default=None)
+    rigid, sprung = best("none"), best("free")
+    nan = float("nan")
+    summary = {"codesign_status": st.INFEASIBLE if rigid is None or sprung is None else st.OPTIMAL,
+               f"codesign_{value}_rigid_{unit}": rigid[value] if rigid else nan,
+               f"codesign_{value}_spring_{unit}": sprung[value] if sprung else nan,
+               "codesign_saving_pct": (100 * (1 - sprung[value] / rigid[value])
+                                       if rigid and sprung and rigid[value] else nan),
+               "codesign_duration_rigid_s": rigid["duration"] if rigid else nan,
+               "codesign_duration_spring_s": sprung["duration"] if sprung else nan}
+    for j in ("knee", "hip"):
+        summary[f"codesign_{j}_rate"] = sprung[f"k_{j}"] if sprung else nan
+        summary[f"codesign_{j}_balance_point"] = sprung[f"phi0_{j}"] if sprung else nan
+    return summary, rows
+
+
 def _peaks(model, motion, crutch_n, mass) -> dict:
     tau = torques_per_leg(joint_torques(model, motion.q, motion.qd, motion.qdd, crutch_n))
     return {"peak_knee_Nm": float(np.max(np.abs(tau[:, 1]))), "peak_hip_Nm": float(np.max(np.abs(tau[:, 2]))),
@@ -220,6 +278,10 @@ def run(study) -> CaseResult:
               else scaled_path(path))
     timing, rows, _ = _timing(model, path, _drives(task.drives), forces, task, family, mass)
     summary.update(timing)
+    if task.codesign.enabled:
+        cd_summary, cd_rows = _codesign(model, path, _drives(task.drives), forces, task, study.seed)
+        summary.update(cd_summary)
+        rows = [*rows, *cd_rows]
     profile = pd.DataFrame({"t_s": t, **{f"{j}_rad": motion.q[:, i] for i, j in enumerate(JOINTS)},
                             **{f"{j}_torque_per_leg_Nm": tau[:, i] for i, j in enumerate(JOINTS)}})
     return CaseResult(summary=summary, pareto=rows, profile=profile)

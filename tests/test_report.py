@@ -2,7 +2,6 @@
 
 import json
 import shutil
-import subprocess
 import warnings
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from exoopt.report.figure import DPI, FIGSIZE, STYLE
 from exoopt.report.generic_plots import profile_size
 from exoopt.report.plots import GENERIC, PLOTS
 from exoopt.report.results import load_results
+from exoopt.report.screenshot import CHROMIUM, screenshot
 from exoopt.report.tables import formatters, markdown_table, pareto_table
 from exoopt.report.units import header, unit
 
@@ -31,7 +31,6 @@ TINY = {
              "objectives": ["peak_torque", "rms_torque", "step_energy"], "pareto": {"points": 4}},
     "sweep": {"task.spring.mode": ["free", "catalogue"]},
 }
-CHROMIUM = Path("/usr/bin/chromium")
 
 
 def _build_quietly(results_dir: Path) -> tuple[dict, list]:
@@ -170,11 +169,7 @@ def test_units(column, expected):
 
 @pytest.mark.skipif(not CHROMIUM.exists(), reason="/usr/bin/chromium not installed (apt-get install chromium)")
 def test_html_report_renders_in_headless_chromium(gait, tmp_path):
-    shot = tmp_path / "report.png"
-    subprocess.run([str(CHROMIUM), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={tmp_path / 'profile'}", f"--screenshot={shot}", "--window-size=1280,2000",
-                    (gait[0] / "report.html").as_uri()], capture_output=True, timeout=120, check=True)
+    shot = screenshot(gait[0] / "report.html", tmp_path / "report.png", 1280, 2000)
     pixels = imread(shot)
     assert pixels.shape[:2] == (2000, 1280)
     assert len(np.unique(pixels.reshape(-1, pixels.shape[-1]), axis=0)) > 50  # text and figures, not blank

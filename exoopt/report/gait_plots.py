@@ -193,7 +193,7 @@ def _over_cycle(results: Results, column: str, ylabel: str, what: str, name: str
 
 def torque_over_cycle(results: Results) -> list[Plot]:
     """Drive torque over the gait cycle, rigid vs with spring, per group (seed 001 Fig. 14)."""
-    return _over_cycle(results, "tau_motor", "drive torque at the joint [N m]", "drive torque over the gait cycle",
+    return _over_cycle(results, "tau_drive", "drive torque at the joint [N m]", "drive torque over the gait cycle",
                        "torque")
 
 
@@ -224,7 +224,7 @@ def torque_angle(results: Results) -> list[Plot]:
             ax.plot(phi, k * (phi0 - phi), c=_colour(mode), ls="--", lw=2.0,
                     label=f"{mode} knee spring k (φ0 − φ), {_spring_text(spring)}")
             ax.plot(prof["phi"], prof["tau_motor_spring"], c=_colour(mode), lw=1.0,
-                    label=f"drive torque with the {mode} spring")
+                    label=f"motor torque with the {mode} spring, τ_joint + k (φ − φ0)")
         ax.axhline(0.0, c="0.5", lw=0.6)
         ax.set(xlabel=f"{_joint(results)} angle φ [rad] (flexion +)", ylabel="torque on the limb [N m]")
         fig.suptitle(title(results, label, f"{_joint(results)} torque-angle characteristic"))

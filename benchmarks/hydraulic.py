@@ -19,7 +19,8 @@ from exoopt.actuators.hydraulic_cylinder import Mount, catalogue_cylinder, cylin
 from exoopt.anthropometry import Subject
 from exoopt.dynamics.sit_to_stand import from_subject, joint_torques
 from exoopt.optimise.mounting import MountingProblem
-from exoopt.optimise.mounting_setup import DEFAULT_BOXES, JOINTS, seed000_motion
+from exoopt.dynamics.sit_to_stand import JOINTS
+from exoopt.optimise.mounting_setup import DEFAULT_BOXES, seed000_motion
 
 N_STARTS = 4
 SEED = 0

@@ -41,7 +41,9 @@ def _setup():
     from exoopt.actuators.geared_motor import GearedMotor
     from exoopt.anthropometry import Subject
     from exoopt.dynamics.sit_to_stand import crutch_force, from_subject
-    from exoopt.motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, sit_to_stand_motion
+    from exoopt.motion.sigmoid import SEED001_REPRESENTATIVE
+    from exoopt.dynamics.sit_to_stand import JOINTS
+    from exoopt.motion.sit_to_stand import sit_to_stand_motion
     from exoopt.optimise.drives import Drive
     from exoopt.optimise.topp import FunctionPath
 
@@ -137,7 +139,8 @@ def _collocation_row() -> dict:
     from exoopt.actuators.geared_motor import GearedMotor
     from exoopt.anthropometry import Subject
     from exoopt.dynamics.sit_to_stand import cog_x, crutch_force, from_subject
-    from exoopt.motion.sit_to_stand import JOINTS, ankle_for_cog
+    from exoopt.motion.balance import ankle_for_cog
+    from exoopt.dynamics.sit_to_stand import JOINTS
     from exoopt.optimise.collocation import predictive_motion
     from exoopt.optimise.drives import Drive
 

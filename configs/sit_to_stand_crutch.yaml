@@ -3,7 +3,7 @@
 #
 # Motion: the seed's simplified sigmoid sit-to-stand (Eqs. 3-4 without the
 # lean term), with representative parameters (the seed does not print its
-# fit; exoopt.motion.sit_to_stand.SEED001_REPRESENTATIVE). The crutch force
+# fit; exoopt.motion.sigmoid.SEED001_REPRESENTATIVE). The crutch force
 # acts vertically at the shoulder (Eq. 8), as a fraction of the subject's
 # body weight. The unactuated ankle holds the feet's static centre of
 # pressure 8 cm ahead of the ankle (mid-foot; seed: "the zero moment point

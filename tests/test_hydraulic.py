@@ -23,11 +23,11 @@ from exoopt.actuators.hydraulic_cylinder import (
 )
 from exoopt.anthropometry import Subject
 from exoopt.dynamics.numeric import inverse_dynamics_samples
-from exoopt.dynamics.sit_to_stand import from_subject
+from exoopt.dynamics.sit_to_stand import JOINTS, from_subject
 from exoopt.dynamics.tree import PlanarTree, kinematics
 from exoopt.motion.trajectory import JointMotion
 from exoopt.optimise.mounting import VIOLATION_TOL, MountingProblem
-from exoopt.optimise.mounting_setup import DEFAULT_BOXES, JOINTS, SQUAT_SITES, MountBox, seed000_motion
+from exoopt.optimise.mounting_setup import DEFAULT_BOXES, SQUAT_SITES, MountBox, seed000_motion
 from exoopt.optimise.mounting_studies import catalogue_choice
 
 G = 9.81

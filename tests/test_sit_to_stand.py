@@ -14,12 +14,12 @@ import pytest
 from pydantic import ValidationError
 
 from exoopt.anthropometry import Subject
-from exoopt.dynamics.sit_to_stand import cog_x, crutch_force, from_subject, joint_torques, torques_per_leg
+from exoopt.dynamics.sit_to_stand import JOINTS, cog_x, crutch_force, from_subject, joint_torques, torques_per_leg
 from exoopt.dynamics.tree import columns, inverse_dynamics
 from exoopt.motion.quintic import quintic_motion
-from exoopt.motion.sit_to_stand import (JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, ankle_for_cop,
-                                        ankle_rates, balanced_motion, fit_sigmoids, hip_angle, knee_angle, sigmoid,
-                                        sit_to_stand_motion)
+from exoopt.motion.balance import ankle_for_cog, ankle_for_cop, ankle_rates, balanced_motion
+from exoopt.motion.sigmoid import SEED001_REPRESENTATIVE, SigmoidParams, fit_sigmoids, hip_angle, knee_angle, sigmoid
+from exoopt.motion.sit_to_stand import sit_to_stand_motion
 from exoopt.study.config import Attachment, SubjectConfig
 from exoopt.study.tasks.sit_to_stand import (SitToStandTask, SquatTimingTask, TimingConfig, pendulum_model, run,
                                              run_squat, squat_path)

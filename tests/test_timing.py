@@ -20,9 +20,10 @@ from scipy.integrate import quad
 from exoopt.actuators.geared_motor import GearedMotor
 from exoopt.actuators.parallel_spring import ParallelSpring, motor_torque
 from exoopt.anthropometry import Subject
-from exoopt.dynamics.sit_to_stand import crutch_force, from_subject, joint_torques
+from exoopt.dynamics.sit_to_stand import JOINTS, crutch_force, from_subject, joint_torques
 from exoopt.dynamics.tree import Body, PlanarTree
-from exoopt.motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, sit_to_stand_motion
+from exoopt.motion.sigmoid import SEED001_REPRESENTATIVE
+from exoopt.motion.sit_to_stand import sit_to_stand_motion
 from exoopt.optimise import status as st
 from exoopt.optimise.drives import Drive, limit_utilisation, motion_metrics
 from exoopt.optimise.timing import TimingProblem, flag_pareto, scaled_path, sit_to_stand_family, timing_front
@@ -249,7 +250,7 @@ def test_motion_metrics_energy_is_work_plus_copper_losses():
 def test_predictive_squat_by_collocation_converges_under_mesh_refinement():
     """3-joint squat-to-stand, trapezoidal collocation: constraints hold, refining 50 -> 100 changes < 1 %."""
     from exoopt.dynamics.sit_to_stand import cog_x
-    from exoopt.motion.sit_to_stand import ankle_for_cog
+    from exoopt.motion.balance import ankle_for_cog
     from exoopt.optimise.collocation import predictive_motion
 
     model = from_subject(Subject(1.75, 60.0, "male"))

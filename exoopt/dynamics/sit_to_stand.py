@@ -28,6 +28,9 @@ from ..anthropometry import Segment, Subject
 from .numeric import inverse_dynamics_samples
 from .tree import Body, PlanarTree, PointForce, center_of_mass, columns
 
+#: Coordinate (and body) names of the triple pendulum: phi1 at the ankle, phi2 knee, phi3 hip.
+JOINTS = ("ankle", "knee", "hip")
+
 
 @dataclass(frozen=True)
 class TriplePendulum:
@@ -77,9 +80,9 @@ class TriplePendulum:
         return PlanarTree(
             (
                 # body axes point along +y; x = +sin(phi1) needs a clockwise turn: axis sign -1
-                Body("ankle", -1, m[0], (0.0, d[0]), inertia[0], joint="revolute", axis_sign=-1.0),
-                Body("knee", 0, m[1], (0.0, d[1]), inertia[1], offset=(0.0, self.l1), axis_sign=1.0),
-                Body("hip", 1, m[2], (0.0, d[2]), inertia[2], offset=(0.0, self.l2), axis_sign=-1.0),
+                Body(JOINTS[0], -1, m[0], (0.0, d[0]), inertia[0], joint="revolute", axis_sign=-1.0),
+                Body(JOINTS[1], 0, m[1], (0.0, d[1]), inertia[1], offset=(0.0, self.l1), axis_sign=1.0),
+                Body(JOINTS[2], 1, m[2], (0.0, d[2]), inertia[2], offset=(0.0, self.l2), axis_sign=-1.0),
             ),
             gravity=self.gravity,
         )

@@ -12,7 +12,7 @@ way and ``M_k`` the other (Eq. 1), exactly like the pendulum's axis signs
 vertical, forward positive), ``theta_k`` = ``phi2`` (knee flexion),
 ``theta_h`` = ``phi3`` (hip flexion); the trunk inclination is
 ``phi1 - phi2 + phi3``. The joints are named ``ankle``, ``knee``, ``hip``
-(the tree's body names), in that order (:data:`JOINTS`); the cylinders'
+(the tree's body names), in that order (:data:`exoopt.dynamics.sit_to_stand.JOINTS`); the cylinders'
 pins are given in the segment frames of :data:`SQUAT_SITES`.
 
 Squat (seed 000 Section 3): 1 s, 100 samples, quintic rest to rest, standing
@@ -43,11 +43,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..actuators.hydraulic_cylinder import CylinderSite, Mount
+from ..dynamics.sit_to_stand import JOINTS
 from ..motion.quintic import quintic_motion
 from ..motion.trajectory import JointMotion
 
 __all__ = [
-    "JOINTS",
     "SQUAT_SITES",
     "SEED000_START_DEG",
     "SEED000_END_DEG",
@@ -57,7 +57,6 @@ __all__ = [
     "MountBox",
 ]
 
-JOINTS = ("ankle", "knee", "hip")
 
 #: Pin coordinates of the triple pendulum's joints. ``along``: from the joint into
 #: the segment; ``across``: anterior (forward when upright) on the shank, thigh and

@@ -27,11 +27,11 @@ import numpy as np
 import pandas as pd
 
 from exoopt.actuators.parallel_spring import motor_torque
-from exoopt.dynamics.sit_to_stand import TriplePendulum
+from exoopt.dynamics.sit_to_stand import JOINTS, TriplePendulum
 from exoopt.dynamics.tree import PlanarTree, PointForce, inverse_dynamics
 from exoopt.metrics import drive_signals, peak_abs, quadrature_weights
-from exoopt.motion.sit_to_stand import (JOINTS, SigmoidParams, ankle_for_cog, ankle_rates, cog_moments,
-                                        hip_angle, knee_angle, sigmoid)
+from exoopt.motion.balance import ankle_for_cog, ankle_rates, cog_moments
+from exoopt.motion.sigmoid import SigmoidParams, hip_angle, knee_angle, sigmoid
 from exoopt.motion.trajectory import JointMotion
 from exoopt.optimise import status as st
 from exoopt.optimise.drives import Drive, _check_drives, _drive_series, motion_metrics
@@ -460,7 +460,7 @@ def sit_to_stand_family(model: TriplePendulum, params: SigmoidParams, window: fl
     every shape starts and ends in the same postures; the end velocities are
     small but not zero (``~ amplitude * rate * exp(-rate * T / 2)``). The
     ankle holds the COG at ``x_cog``
-    (:func:`~exoopt.motion.sit_to_stand.ankle_for_cog`); the family's
+    (:func:`~exoopt.motion.balance.ankle_for_cog`); the family's
     constraint ``(M x_cog)^2 <= reach_margin R^2`` keeps the ankle angle
     defined with a margin.
 

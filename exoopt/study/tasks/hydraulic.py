@@ -44,12 +44,11 @@ from pydantic import Field, field_validator, model_validator
 
 from ...actuators.hydraulic_cylinder import HydraulicCylinder, catalogue_cylinder, load_catalogue
 from ...anthropometry import Subject
-from ...dynamics.sit_to_stand import from_subject
+from ...dynamics.sit_to_stand import JOINTS, from_subject
 from ...motion.quintic import quintic_motion
 from ...optimise.mounting import OBJECTIVES, VIOLATION_TOL, MountingDesign, MountingProblem
 from ...optimise.mounting_setup import (
     DEFAULT_BOXES,
-    JOINTS,
     SEED000_END_DEG,
     SEED000_START_DEG,
     SQUAT_SITES,

@@ -30,10 +30,12 @@ from pydantic import Field, field_validator, model_serializer, model_validator
 from ...actuators.geared_motor import GearedMotor
 from ...actuators.parallel_spring import ParallelSpring
 from ...anthropometry import Subject
-from ...dynamics.sit_to_stand import (TriplePendulum, cog_x, crutch_force, from_subject, joint_torques,
+from ...dynamics.sit_to_stand import (JOINTS, TriplePendulum, cog_x, crutch_force, from_subject, joint_torques,
                                       torques_per_leg)
 from ...motion.quintic import quintic_coefficients
-from ...motion.sit_to_stand import JOINTS, SEED001_REPRESENTATIVE, SigmoidParams, ankle_for_cog, sit_to_stand_motion
+from ...motion.balance import ankle_for_cog
+from ...motion.sigmoid import SEED001_REPRESENTATIVE, SigmoidParams
+from ...motion.sit_to_stand import sit_to_stand_motion
 from ...motion.trajectory import JointMotion
 from ...optimise import status as st
 from ...optimise.codesign import CodesignProblem, codesign_front

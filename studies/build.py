@@ -169,8 +169,65 @@ Why the numbers differ. Seed 001 measured one hip drive on a treadmill; exoopt c
 """
 
 
+# Seed 001 Section 3.3 (simulation, torques normalised to body weight) and its 82 kg conclusion
+SEED001_CRUTCH = {"knee": (1.25, 0.60), "hip": (1.7, 0.35)}  # [N m/kg] at 0 % and 30 % crutch force
+SEED001_SUPPORTED_MASS = 82.0  # [kg] with 49.4 N m nominal torque and 30 % crutch force
+
+
+def _crutch_case(results: Results, fraction: float) -> pd.Series:
+    """The case at this crutch fraction whose user is closest to seed 001's 78 kg volunteer."""
+    ok = results.ok_cases()
+    at = ok[np.isclose(ok["crutch_fraction"], fraction)]
+    return at.loc[(at["mass"] - 78.0).abs().idxmin()]
+
+
+def seed001_crutch_table(results: Results) -> pd.DataFrame:
+    """Seed 001's simulated peak torques with and without crutch beside exoopt's.
+
+    exoopt's ``peak_*_Nm_per_kg`` are per leg (each drive carries half the
+    lumped legs); the seed's figures match exoopt's both-leg totals at 0 %
+    crutch, so both columns are given.
+    """
+    rows = []
+    for joint, seed in SEED001_CRUTCH.items():
+        for fraction, value in zip((0.0, 0.3), seed):
+            case = _crutch_case(results, fraction)
+            per_leg = case[f"peak_{joint}_Nm_per_kg"]
+            rows.append({"quantity": f"peak {joint} torque [N m/kg]", "crutch_fraction": fraction,
+                         "mass [kg]": case["mass"], "seed": value, "exoopt_both_legs": 2 * per_leg,
+                         "exoopt_per_leg": per_leg})
+    return pd.DataFrame(rows)
+
+
+def seed001_crutch_notes(results: Results, table: pd.DataFrame) -> str:
+    """Why exoopt's crutch numbers differ from seed 001's simulation, with this run's numbers."""
+    knee = table[table["quantity"].str.startswith("peak knee")].set_index("crutch_fraction")
+    hip = table[table["quantity"].str.startswith("peak hip")].set_index("crutch_fraction")
+    case = _crutch_case(results, 0.3)
+    return f"""\
+Why the numbers differ. The seed prints neither its sigmoid parameters nor its balance point, so exoopt
+uses representative ones (`exoopt.motion.sigmoid.SEED001_REPRESENTATIVE`, balance over the feet's centre
+of pressure, `task.x_balance`); this study also adds the exoskeleton's parts to the {case["mass"]:g} kg user,
+which the seed's simulation does not have.
+
+- **Both legs or one.** The seed's torques appear to be those of the lumped two-leg model; exoopt's drives each
+  carry half (`exoopt_per_leg`).
+- **The knee relief is not reproduced**: {knee.loc[0.0, "exoopt_both_legs"]:.2f} -> {knee.loc[0.3, "exoopt_both_legs"]:.2f} N m/kg
+  with 30 % crutch force against the seed's 1.25 -> 0.60. By seed 001 Eq. 8 a vertical force at the shoulder
+  relieves the knee only while the shoulder is behind the knee; holding the balance point over the feet
+  keeps the trunk leaning forward and the shoulder ahead of the knee for much of this motion. The seed's own
+  (unprinted) motion must have kept the shoulder further back.
+- **The hip relief is reproduced**: {hip.loc[0.0, "exoopt_both_legs"]:.2f} -> {hip.loc[0.3, "exoopt_both_legs"]:.2f} N m/kg against
+  1.7 -> 0.35 (the crutch takes `F l4 sin(trunk)` off the hip).
+- **Supported mass.** The seed concludes that 49.4 N m nominal supports users up to about
+  {SEED001_SUPPORTED_MASS:g} kg at 30 %, dividing by its both-leg 0.60 N m/kg. Here one drive's 49.4 N m supports
+  {case["max_mass_at_nominal_kg"]:.0f} kg (`max_mass_at_nominal_kg`, this study's motion and exoskeleton parts).
+"""
+
+
 #: Seed comparisons by study name: (heading, table function, notes function).
-SEED_COMPARISONS = {"hip_pea_gait": ("Seed 001 beside exoopt", seed001_gait_table, seed001_gait_notes)}
+SEED_COMPARISONS = {"hip_pea_gait": ("Seed 001 beside exoopt", seed001_gait_table, seed001_gait_notes),
+                    "sit_to_stand_crutch": ("Seed 001 beside exoopt", seed001_crutch_table, seed001_crutch_notes)}
 
 
 def result_tables(results: Results) -> dict[str, pd.DataFrame]:

@@ -227,7 +227,7 @@ def hydraulic(tmp_path_factory):
 @pytest.mark.parametrize("which, prefixes", [
     ("sts", ("crutch_effect", "timing_", "joints_")),
     ("codesign", ("codesign_energy", "timing_", "joints_")),
-    ("hydraulic", ("mounting_0", "cylinders_", "mounting_front_"))])
+    ("hydraulic", ("mounting_0", "cylinders_", "mounting_front_", "cylinder_margins_"))])
 def test_task_figures_are_written_without_warnings(which, prefixes, request):
     out, files, caught = request.getfixturevalue(which)
     assert [str(w.message) for w in caught] == []
@@ -310,3 +310,17 @@ def test_hydraulic_stick_figure_draws_the_three_cylinders(hydraulic):
     labels = {li.get_label() for li in fig.axes[0].get_lines()}
     assert {"ankle cylinder", "knee cylinder", "hip cylinder"} <= labels
     assert all(len(ax.texts) == 3 for ax in fig.axes)  # one force arrow per cylinder and pose
+
+
+def test_hydraulic_margins_highlight_the_smallest_per_cylinder(hydraulic):
+    results = load_results(hydraulic[0])
+    from exoopt.report.hydraulic_plots import constraint_margins
+
+    with warnings.catch_warnings(), matplotlib.rc_context(STYLE):
+        warnings.simplefilter("error")
+        fig = constraint_margins(results)[0].figure
+    assert len(fig.axes) == 3
+    for ax in fig.axes:
+        widths = [li.get_linewidth() for li in ax.get_lines()[:4]]
+        assert sorted(widths) == [1.2, 1.2, 1.2, 2.8]
+        assert any(w in ax.get_title() for w in ("binding", "violated", "smallest"))

@@ -16,6 +16,7 @@ import numpy as np
 from ..actuators.hydraulic_cylinder import Mount, pin_vectors
 from ..dynamics.tree import kinematics
 from .figure import Plot, new_figure
+from .gait_plots import _BINDING, _percent
 from .results import Results, sweep_label, title
 
 COORDS = ("lower_along", "lower_across", "upper_along", "upper_across")
@@ -153,6 +154,69 @@ def cylinder_loads(results: Results) -> list[Plot]:
                           f"Force and loaded-chamber pressure of each cylinder over the motion of case {cid} "
                           "at the optimum of the first objective, with the pressure limit min(p_max, p_supply) "
                           "and the push / pull forces it allows", fig))
+    return plots
+
+
+_MARGINS = (("stroke", "C0"), ("pressure", "C1"), ("speed", "C2"), ("transmission", "C4"))
+
+
+def _margin_state(value: float) -> str:
+    return "violated" if value < -_BINDING else "binding" if value < _BINDING else "smallest"
+
+
+def constraint_margins(results: Results) -> list[Plot]:
+    """Per case: stroke, pressure, speed and transmission-angle margins of each cylinder over the motion.
+
+    At the optimum of the first objective (the profile's design), from
+    :func:`~exoopt.actuators.hydraulic_cylinder.margins` via
+    :meth:`~exoopt.optimise.mounting.MountingProblem.evaluate`, in per cent of
+    their limit (stroke: the nearer of L_min, L_max, in per cent of the stroke;
+    transmission: of the minimum angle). Per cylinder the smallest is drawn
+    thick with its minimum marked, binding within ``_BINDING`` per cent of
+    zero, violated below.
+    """
+    plots = []
+    for cid in results.ok_cases()["case_id"]:
+        problem = _problem(results, cid)
+        found = _optimum_mounts(results, cid, problem.names)
+        if found is None:
+            continue
+        objective, mounts = found
+        ev = problem.evaluate(mounts)
+        t = np.asarray(ev.t)
+        per_cyl = []
+        for c in range(len(problem.names)):
+            m = {"stroke": np.minimum(ev.margins["stroke_min"][:, c], ev.margins["stroke_max"][:, c]),
+                 **{k: ev.margins[k][:, c] for k in ("pressure", "speed", "transmission")}}
+            per_cyl.append({k: 100 * np.asarray(v, dtype=float) for k, v in m.items()})
+        lo = min(-10.0, min(float(v.min()) for m in per_cyl for v in m.values()) - 5)
+        fig = new_figure()
+        axes = np.atleast_1d(fig.subplots(1, len(problem.names), sharey=True))
+        smallest_all = []
+        for ax, name, m in zip(axes, problem.names, per_cyl):
+            smallest = min(m, key=lambda k: m[k].min())
+            i = int(np.argmin(m[smallest]))
+            state = _margin_state(m[smallest][i])
+            smallest_all.append(f"{name} {smallest} {_percent(m[smallest][i])} % ({state})")
+            for kind, colour in _MARGINS:
+                thick = kind == smallest
+                ax.plot(t, m[kind], c=colour, lw=2.8 if thick else 1.2, label="_")
+            ax.plot(t[i], m[smallest][i], "o", ms=8, mfc="none", mec="C3", mew=1.6, label="_smallest")
+            ax.axhspan(lo, 0.0, color="C3", alpha=0.08, label="violated" if ax is axes[0] else "_")
+            ax.axhline(0.0, c="C3", lw=0.8)
+            ax.set_title(f"{name}: {smallest} min {_percent(m[smallest][i])} %,\n{state}", fontsize=8)
+            ax.set(xlabel="time [s]", xlim=(t[0], t[-1]), ylim=(lo, 105))
+        axes[0].set_ylabel("margin [% of limit]")
+        for kind, colour in _MARGINS:  # legend proxies: thin, whichever cylinder draws a kind thick
+            axes[0].plot([], [], c=colour, lw=1.2, label=kind)
+        axes[0].plot([], [], c="0.3", lw=2.8, label="smallest of the cylinder")
+        fig.legend(loc="outside lower center", ncols=5)
+        fig.suptitle(title(results, sweep_label(results, cid), f"cylinder constraint margins, {objective} optimum"))
+        plots.append(Plot(f"cylinder_margins_{cid}", "Cylinder constraint margins",
+                          f"Margins of each cylinder over the motion of case {cid} at the {objective} optimum, "
+                          "in per cent of the limit: stroke (nearer of L_min / L_max, of the stroke), pressure "
+                          "(of min(p_max, p_supply)), piston speed (of v_max), transmission angle (of its "
+                          "minimum); thick: the smallest per cylinder; smallest: " + "; ".join(smallest_all), fig))
     return plots
 
 

@@ -29,7 +29,7 @@ PLOTS: dict[str, tuple[PlotFunction, ...]] = {
     "sit_to_stand": _SIT_TO_STAND,
     "squat_timing": _SIT_TO_STAND,
     "hydraulic_squat": (hydraulic_plots.stick_figures, hydraulic_plots.cylinder_loads,
-                        hydraulic_plots.mounting_front),
+                        hydraulic_plots.mounting_front, hydraulic_plots.constraint_margins),
 }
 
 

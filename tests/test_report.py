@@ -225,7 +225,7 @@ def hydraulic(tmp_path_factory):
 
 
 @pytest.mark.parametrize("which, prefixes", [
-    ("sts", ("crutch_effect", "timing_", "joints_")),
+    ("sts", ("crutch_effect", "timing_", "joints_", "fastest_margins_")),
     ("codesign", ("codesign_energy", "timing_", "joints_")),
     ("hydraulic", ("mounting_0", "cylinders_", "mounting_front_", "cylinder_margins_"))])
 def test_task_figures_are_written_without_warnings(which, prefixes, request):
@@ -253,6 +253,19 @@ def test_task_figures_are_written_without_warnings(which, prefixes, request):
                 assert any(ax.get_xlabel() for ax in p.figure.axes)
                 assert any(ax.get_ylabel() for ax in p.figure.axes)
                 assert p.figure.get_suptitle().startswith(results.study)
+
+
+def test_fastest_motion_margins_come_from_a_verified_motion(sts):
+    """The profile's TOPP-RA utilisations never exceed a limit (time_optimal verifies them) and one binds."""
+    results = load_results(sts[0])
+    used = [p[[c for c in p.columns if c.startswith("fastest_") and c.endswith("_pct")]].to_numpy()
+            for p in results.profiles.values() if "fastest_t_s" in p]
+    assert used
+    for u in used:
+        # 1e-3 %: the profile resamples at other points than the 2000-point verification grid, and the
+        # maximum of a smooth signal moves by O((T/2000)^2) between grids, ~1e-5 % here
+        assert u.max() <= 100.0 + 1e-3
+        assert u.max() >= 99.0  # time-optimal: some limit is reached
 
 
 def test_sit_to_stand_figures_show_the_crutch_lines_and_the_topp_end(sts):

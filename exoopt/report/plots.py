@@ -20,7 +20,8 @@ PlotFunction = Callable[[Results], list[Plot]]
 GENERIC: tuple[PlotFunction, ...] = (generic_plots.profiles_over_time, generic_plots.fronts)
 
 _SIT_TO_STAND = (sit_to_stand_plots.crutch_effect, sit_to_stand_plots.timing_fronts,
-                 sit_to_stand_plots.joint_profiles, sit_to_stand_plots.codesign_energy)
+                 sit_to_stand_plots.joint_profiles, sit_to_stand_plots.codesign_energy,
+                 sit_to_stand_plots.fastest_margins)
 
 #: Figures by task kind (``task.kind`` of the config), in report order.
 PLOTS: dict[str, tuple[PlotFunction, ...]] = {

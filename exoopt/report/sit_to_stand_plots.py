@@ -22,6 +22,7 @@ from .results import Results, groups, sweep_label, title
 JOINTS = ("ankle", "knee", "hip")
 CRUTCH = "task.crutch_fraction"
 _JOINT_COLOURS = {"ankle": "C2", "knee": "C0", "hip": "C1"}
+_BINDING = 0.5  # [% of limit] a margin this close to zero is binding (TOPP-RA runs at its limits)
 CODESIGN = ("codesign none", "codesign free")
 
 
@@ -160,3 +161,40 @@ def codesign_energy(results: Results) -> list[Plot]:
                  "Supplied energy against the movement duration with rigid drives (dashed) and with the knee "
                  "and hip parallel springs optimised at each duration (solid), one colour per case; markers: "
                  "the free-duration optimum (diamond rigid, star sprung)", fig)]
+
+
+def fastest_margins(results: Results) -> list[Plot]:
+    """Current and speed margins of each drive over the fastest (TOPP-RA) motion, per case.
+
+    From the profile's ``fastest_<limit>_<joint>_pct`` utilisation columns (checked through
+    the dynamics): margin = 100 - utilisation [% of the limit]; the smallest is drawn thick,
+    binding within ``_BINDING`` per cent of zero.
+    """
+    plots = []
+    for cid in results.ok_cases()["case_id"]:
+        p = results.profiles.get(cid)
+        if p is None or "fastest_t_s" not in p:
+            continue
+        cols = [c for c in p.columns if c.startswith("fastest_") and c.endswith("_pct")]
+        margins = {c.removeprefix("fastest_").removesuffix("_pct").replace("_", " "): 100.0 - p[c].to_numpy()
+                   for c in cols}
+        t = p["fastest_t_s"].to_numpy()
+        smallest = min(margins, key=lambda k: margins[k].min())
+        fig = new_figure()
+        ax = fig.add_subplot()
+        for name, m in margins.items():
+            if name == smallest:
+                i = int(np.argmin(m))
+                state = "violated" if m[i] < -_BINDING else "binding" if m[i] < _BINDING else "smallest"
+                ax.plot(t, m, lw=2.8, label=f"{name}: min {m[i]:.1f} %, {state}")
+                ax.plot(t[i], m[i], "o", ms=8, mfc="none", mec="C3", mew=1.6, label="_smallest")
+            else:
+                ax.plot(t, m, lw=1.2, label=f"{name}: min {m.min():.1f} %")
+        ax.axhline(0.0, c="C3", lw=0.8)
+        ax.set(xlabel="time [s]", ylabel="margin [% of limit]", xlim=(t[0], t[-1]), ylim=(-5, 105))
+        ax.legend(loc="best", fontsize=7)
+        fig.suptitle(title(results, sweep_label(results, cid), "drive margins over the fastest motion"))
+        plots.append(Plot(f"fastest_margins_{cid}", "Drive margins over the fastest motion",
+                          f"Current and speed margins of the drives over the TOPP-RA motion of case {cid} "
+                          f"({t[-1]:.2f} s), through the dynamics; thick: the smallest ({smallest})", fig))
+    return plots

@@ -40,7 +40,7 @@ from ...motion.trajectory import JointMotion
 from ...optimise import status as st
 from ...optimise.codesign import CodesignProblem, codesign_front
 from ...optimise.collocation import predictive_motion
-from ...optimise.drives import Drive, motion_metrics
+from ...optimise.drives import Drive, limit_utilisation, motion_metrics
 from ...optimise.timing import TimingProblem, flag_pareto, scaled_path, sit_to_stand_family, timing_front
 from ...optimise.topp import FunctionPath, TimeOptimal, time_optimal
 from ..base import CaseResult, Strict
@@ -278,15 +278,27 @@ def run(study) -> CaseResult:
     path = FunctionPath(evaluate, (0.0, task.window), JOINTS)
     family = (sit_to_stand_family(model, params, task.window, task.x_balance) if task.timing.shape == "free"
               else scaled_path(path))
-    timing, rows, _ = _timing(model, path, _drives(task.drives), forces, task, family, mass)
+    timing, rows, topp = _timing(model, path, _drives(task.drives), forces, task, family, mass)
     summary.update(timing)
     if task.codesign.enabled:
         cd_summary, cd_rows = _codesign(model, path, _drives(task.drives), forces, task, study.seed)
         summary.update(cd_summary)
         rows = [*rows, *cd_rows]
     profile = pd.DataFrame({"t_s": t, **{f"{j}_rad": motion.q[:, i] for i, j in enumerate(JOINTS)},
-                            **{f"{j}_torque_per_leg_Nm": tau[:, i] for i, j in enumerate(JOINTS)}})
+                            **{f"{j}_torque_per_leg_Nm": tau[:, i] for i, j in enumerate(JOINTS)},
+                            **_fastest_utilisation(model, topp, _drives(task.drives), forces, len(t))})
     return CaseResult(summary=summary, pareto=rows, profile=profile)
+
+
+def _fastest_utilisation(model, topp: TimeOptimal, drives, forces, n: int) -> dict:
+    """The fastest (TOPP-RA) motion resampled at ``n`` points: ``fastest_t_s`` and each limit's
+    utilisation through the dynamics, ``fastest_<current|speed>_<joint>_pct`` [% of the limit]."""
+    if topp.status != st.OPTIMAL:
+        return {}
+    fast = topp.motion(n)
+    used = limit_utilisation(model.tree(), fast, drives, forces)
+    return {"fastest_t_s": fast.t,
+            **{f"fastest_{name.replace(':', '_')}_pct": 100 * u for name, u in used.items()}}
 
 
 def squat_path(model: TriplePendulum, task: SquatTimingTask) -> FunctionPath:

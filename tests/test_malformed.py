@@ -64,6 +64,7 @@ CORPUS = [
     ("zero-current", with_task(motor={"current_limit": 0}), None, r"task.motor.current_limit: .*greater than 0"),
     ("efficiency", with_task(motor={"efficiency": 1.3}), None, r"task.motor.efficiency: .*less than or equal to 1"),
     ("deflection", with_task(spring={"max_deflection": -0.7}), None, r"task.spring.max_deflection: .*greater than 0"),
+    ("rom-order", with_task(rom=[1.0, -0.3]), None, r"task: rom must satisfy min < max"),
     ("objective", with_task(objectives=["peak_torque", "comfort"]), None, r"task.objectives.1: Input should be"),
     ("objective-repeat", with_task(objectives=["peak_torque", "peak_torque"]), None, r"without repeats"),
     ("speed-outside", with_task(speed=0.9), None, r"speed 0.9 m/s is outside seed 001's Table 3.*allow_extrapolation"),

@@ -69,3 +69,13 @@ def test_resume_keeps_finished_cases(study_run):
     cols = [c for c in before.columns if c != "wall_time_s"]
     pd.testing.assert_frame_equal(after[cols], before[cols])
     assert json.loads((out / "manifest.json").read_text())["resumed_cases"] == 3
+
+
+def test_rom_margin_is_the_distance_to_seed_001s_hip_end_stops(study_run):
+    from exoopt.motion import gait_at_speed
+
+    _, _, out = study_run
+    row = pd.read_csv(out / "cases.csv").iloc[0]
+    hip = gait_at_speed(0.31, 200).column("hip_r")[0]
+    # seed 001 Section 2.2: hip end stops -0.3 and 1.8 rad; the gait stays near the lower one
+    assert row["rom_margin"] == pytest.approx(min(hip.min() + 0.3, 1.8 - hip.max()), abs=1e-12)

@@ -17,6 +17,7 @@ import pandas as pd
 from matplotlib import colormaps
 
 from ..optimise import status as st
+from ..study.tasks.gait import SEED001_END_STOPS
 from .figure import Plot, new_figure
 from .results import Results, groups, sweep_label, title
 from .units import axis_label, unit, words
@@ -273,7 +274,7 @@ def _percent(value: float) -> str:
 
 
 def constraint_margins(results: Results) -> list[Plot]:
-    """Current, speed and deflection margins of the knee design over the cycle, per case.
+    """Current, speed, range-of-motion and deflection margins of the knee design over the cycle, per case.
 
     Margins in per cent of their limit; the one with the smallest minimum is
     drawn thick with its minimum marked and called binding within
@@ -289,6 +290,9 @@ def constraint_margins(results: Results) -> list[Plot]:
             f"joint speed (limit {task['motor']['speed_limit']:g} rad/s)":
                 1 - p["qd"].abs() / task["motor"]["speed_limit"],
         }
+        if "rom_margin" in p:  # distance to the nearer end stop, of the range of motion
+            lo, hi = task["rom"] or SEED001_END_STOPS[task["joint"]]
+            margins[f"range of motion ({lo:g} to {hi:g} rad)"] = p["rom_margin"] / (hi - lo)
         spring = _knee(results, cid)
         if spring is not None:
             limit = task["spring"]["max_deflection"]
@@ -297,7 +301,7 @@ def constraint_margins(results: Results) -> list[Plot]:
         fig = new_figure()
         ax = fig.add_subplot()
         cycle = _cycle(results, cid)
-        for (name, m), c in zip(margins.items(), ("C0", "C1", "C2")):
+        for (name, m), c in zip(margins.items(), ("C0", "C1", "C3", "C2")):
             m = 100 * m.to_numpy()
             if name == smallest:
                 i = int(np.argmin(m))

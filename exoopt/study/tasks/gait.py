@@ -28,6 +28,8 @@ if TYPE_CHECKING:
     from ..config import Study
 
 OBJECTIVES = ("peak_torque", "rms_torque", "peak_power", "rms_power", "step_energy")
+#: Seed 001 Section 2.2: the actuators' two-sided mechanical end stops [rad]
+SEED001_END_STOPS = {"hip": (-0.3, 1.8), "knee": (0.0, 2.1)}
 
 
 class MotorConfig(Strict):
@@ -105,12 +107,21 @@ class GaitTask(Strict):
     spring: SpringConfig = SpringConfig()
     objectives: tuple[Literal[OBJECTIVES], ...] = ("peak_torque", "rms_power", "step_energy")  # type: ignore[valid-type]
     enforce_current_limit: bool = True
+    rom: tuple[float, float] | None = Field(
+        None, description="joint range of motion [rad]; default seed 001's end stops (hip -0.3-1.8, knee 0-2.1)")
     pareto: ParetoConfig = ParetoConfig()
+
+    @property
+    def range_of_motion(self) -> tuple[float, float]:
+        """The joint's range of motion [rad]: ``rom`` or seed 001's mechanical end stops."""
+        return self.rom if self.rom is not None else SEED001_END_STOPS[self.joint]
 
     @model_validator(mode="after")
     def _objectives(self):
         if len(set(self.objectives)) != len(self.objectives) or not self.objectives:
             raise ValueError("objectives must be a non-empty list without repeats")
+        if self.rom is not None and not self.rom[0] < self.rom[1]:
+            raise ValueError(f"rom must satisfy min < max, got {list(self.rom)}")
         k_lo, k_hi = self.spring.rate_bounds
         outside = [k for k in self.spring.catalogue if not k_lo <= k <= k_hi]
         if self.spring.mode == "catalogue" and outside:
@@ -183,7 +194,9 @@ def run(study: Study) -> CaseResult:
     table["non_dominated"] = False
     table.loc[feasible, "non_dominated"] = non_dominated(table[feasible], objectives)
     table["knee"] = False
+    lo, hi = task.range_of_motion
     summary: dict = {"period_s": load.period, "peak_tau_joint": float(np.abs(load.tau_joint).max()),
+                     "rom_margin": float(np.minimum(load.phi - lo, hi - load.phi).min()),
                      **{f"rigid_{o}": rigid[o] for o in objectives}}
     ok = table[table["status"].map(st.is_success)]
     if ok.empty:
@@ -202,7 +215,8 @@ def run(study: Study) -> CaseResult:
         table.loc[knee, "knee"] = True
         summary.update(knee_rate=table.loc[knee, "rate"], knee_balance_point=table.loc[knee, "balance_point"])
     spring = problem.spring(summary.get("knee_rate", 0.0), summary.get("knee_balance_point", math.nan))
-    return CaseResult(summary=summary, pareto=table.to_dict("records"), profile=_profile(load, problem, spring))
+    profile = _profile(load, problem, spring).assign(rom_margin=np.minimum(load.phi - lo, hi - load.phi))
+    return CaseResult(summary=summary, pareto=table.to_dict("records"), profile=profile)
 
 
 def _knee(table: pd.DataFrame, objectives: list[str]):

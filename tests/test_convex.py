@@ -19,7 +19,7 @@ from exoopt.metrics import motor_metrics, quadrature_weights
 from exoopt.optimise import status as st
 from exoopt.optimise.convex import CONVEX_OBJECTIVES, LoadCase, SpringProblem
 
-from spring_cases import FAST, SLOW, gait
+from spring_cases import FAST, SLOW, gait, spring_torque_gap, zoomed_grid_minimum
 
 # Solvers stop at ~1e-8 relative (HiGHS, Clarabel, polished OSQP); 1e-6 leaves
 # margin for conditioning while still far below the grid resolution effects.
@@ -70,32 +70,8 @@ def _grid_row(problem, objective, k, phi0, eps):
 
 
 def grid_minimum(problem, objective, eps=None, rate=None):
-    """Grid search: 201 x 201 over the admissible box, then two zooms (61 x 61,
-    +-3 cells around the current minimiser); the final cells are 0.01 N m/rad
-    by about 3e-5 rad.  Returns the minimum and its minimiser."""
-    lo, hi = problem.k_bounds
-    phi_min, phi_max = problem.phi_range
-    p_lo, p_hi = phi_max - problem.max_deflection, phi_min + problem.max_deflection
-    ks = np.array([float(rate)]) if rate is not None else np.linspace(lo, hi, 201)
-    ps = np.linspace(p_lo, p_hi, 201)
-    for level in range(3):
-        K, P = np.meshgrid(ks, ps, indexing="ij")
-        f = grid_values(problem, objective, K, P, eps)
-        i = np.unravel_index(np.argmin(f), f.shape)
-        if level == 2:
-            return f[i], K[i], P[i]
-        dk = ks[1] - ks[0] if ks.size > 1 else 0.0
-        dp = ps[1] - ps[0]
-        if rate is None:
-            ks = np.linspace(max(lo, K[i] - 3 * dk), min(hi, K[i] + 3 * dk), 61)
-        ps = np.linspace(max(p_lo, P[i] - 3 * dp), min(p_hi, P[i] + 3 * dp), 61)
-
-
-def spring_torque_gap(problem, a, b):
-    """max over all samples of |spring torque of design a - that of design b| [N m]."""
-    phi = np.concatenate([c.phi for c in problem.cases])
-    torque = [0.0 if k == 0 else -k * (phi - p) for k, p in (a, b)]
-    return np.max(np.abs(np.subtract(*torque)))
+    """Zoomed grid search of :func:`grid_values` (see :func:`spring_cases.zoomed_grid_minimum`)."""
+    return zoomed_grid_minimum(problem, lambda K, P: grid_values(problem, objective, K, P, eps), rate)
 
 
 def check_against_grid(problem, design, eps=None, rate=None):

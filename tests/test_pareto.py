@@ -13,7 +13,7 @@ from exoopt.optimise import status as st
 from exoopt.optimise.convex import SpringDesign, SpringProblem
 from exoopt.optimise.pareto import design_table, epsilon_front, knee_point, non_dominated
 
-from spring_cases import FAST, SLOW
+from spring_cases import FAST, SLOW, spring_torque_gap, zoomed_grid_minimum
 
 # Ipopt (tol 1e-10) and the convex solvers reach ~1e-8 relative; 1e-6 leaves
 # margin for conditioning.
@@ -47,28 +47,8 @@ def rms_power_grid(problem, K, PHI0):
 
 
 def rms_power_grid_minimum(problem, rate=None):
-    """201 x 201 grid over the admissible box, then two zooms of +-3 cells (61 x 61)."""
-    lo, hi = problem.k_bounds
-    phi_min, phi_max = problem.phi_range
-    p_lo, p_hi = phi_max - problem.max_deflection, phi_min + problem.max_deflection
-    ks = np.array([rate]) if rate is not None else np.linspace(lo, hi, 201)
-    ps = np.linspace(p_lo, p_hi, 201)
-    for level in range(3):
-        K, P = np.meshgrid(ks, ps, indexing="ij")
-        f = rms_power_grid(problem, K, P)
-        i = np.unravel_index(np.argmin(f), f.shape)
-        if level == 2:
-            return f[i], K[i], P[i]
-        dk = ks[1] - ks[0] if ks.size > 1 else 0.0
-        dp = ps[1] - ps[0]
-        if rate is None:
-            ks = np.linspace(max(lo, K[i] - 3 * dk), min(hi, K[i] + 3 * dk), 61)
-        ps = np.linspace(max(p_lo, P[i] - 3 * dp), min(p_hi, P[i] + 3 * dp), 61)
-
-
-def spring_torque_gap(problem, a, b):
-    phi = np.concatenate([c.phi for c in problem.cases])
-    return np.max(np.abs(-a[0] * (phi - a[1]) + b[0] * (phi - b[1])))
+    """Zoomed grid search of :func:`rms_power_grid` (see :func:`spring_cases.zoomed_grid_minimum`)."""
+    return zoomed_grid_minimum(problem, lambda K, P: rms_power_grid(problem, K, P), rate)
 
 
 @pytest.mark.parametrize(

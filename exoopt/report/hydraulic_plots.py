@@ -49,6 +49,17 @@ def _optimum_mounts(results: Results, case_id: str, names) -> tuple[str, tuple[M
     return str(row["objective"]), tuple(Mount(*(float(row[f"{n}_{c}_m"]) for c in COORDS)) for n in names)
 
 
+def _optima(results: Results):
+    """Per case with a design: (case id, problem, objective, mounts, evaluation) of the optimum of
+    the first objective (the design the profile holds)."""
+    for cid in results.ok_cases()["case_id"]:
+        problem = _problem(results, cid)
+        found = _optimum_mounts(results, cid, problem.names)
+        if found is not None:
+            objective, mounts = found
+            yield cid, problem, objective, mounts, problem.evaluate(mounts)
+
+
 def _rot(theta: float, v) -> np.ndarray:
     c, s = np.cos(theta), np.sin(theta)
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
@@ -67,13 +78,7 @@ def _pose(tree, q, trunk: float):
 def stick_figures(results: Results) -> list[Plot]:
     """Per case: the limb at several poses with the cylinders of the optimum and their force arrows."""
     plots = []
-    for cid in results.ok_cases()["case_id"]:
-        problem = _problem(results, cid)
-        found = _optimum_mounts(results, cid, problem.names)
-        if found is None:
-            continue
-        objective, mounts = found
-        ev = problem.evaluate(mounts)
+    for cid, problem, objective, mounts, ev in _optima(results):
         tree = problem.model.tree()
         q = problem.motion.select(tree.names).q
         idx = np.linspace(0, len(ev.t) - 1, N_POSES).round().astype(int)
@@ -176,13 +181,7 @@ def constraint_margins(results: Results) -> list[Plot]:
     zero, violated below.
     """
     plots = []
-    for cid in results.ok_cases()["case_id"]:
-        problem = _problem(results, cid)
-        found = _optimum_mounts(results, cid, problem.names)
-        if found is None:
-            continue
-        objective, mounts = found
-        ev = problem.evaluate(mounts)
+    for cid, problem, objective, _, ev in _optima(results):
         t = np.asarray(ev.t)
         per_cyl = []
         for c in range(len(problem.names)):

@@ -16,6 +16,7 @@ import pytest
 from exoopt.actuators.geared_motor import SEED001_DRIVE, GearedMotor
 from exoopt.actuators.parallel_spring import SPRING_CATALOGUE
 from exoopt.metrics import motor_metrics, quadrature_weights
+from exoopt.optimise import reuse
 from exoopt.optimise import status as st
 from exoopt.optimise.convex import CONVEX_OBJECTIVES, LoadCase, SpringProblem
 
@@ -226,10 +227,12 @@ def test_infeasible_catalogue_rate():
 
 
 def test_problems_are_dpp_and_resolving_does_not_recompile():
+    reuse.clear()
     problem = SpringProblem([SLOW, FAST], SEED001_DRIVE)
     rms_min = problem.solve("rms_torque").value
     first = problem.solve("peak_torque", {"rms_torque": rms_min * 1.02})
-    compiled = problem._compiled("peak_torque", ("rms_torque",), False)
+    compiled, warm = problem._compiled("peak_torque", ("rms_torque",), False)
+    assert warm  # this problem solved it before
     program = compiled.problem._cache.param_prog
     assert program is not None
     tighter = problem.solve("peak_torque", {"rms_torque": rms_min * 1.005})
@@ -237,10 +240,54 @@ def test_problems_are_dpp_and_resolving_does_not_recompile():
     assert tighter.value > first.value  # ... but the new eps was used
     for rate in (10.2, 30.8):
         problem.best_balance_point(rate, "step_energy")
-    fixed = problem._compiled("step_energy", (), True)
-    assert fixed.problem._cache.param_prog is not None
-    assert len(problem._cache) == 3  # rms_torque, peak_torque|eps, step_energy|rate
-    assert all(c.problem.is_dpp() for c in problem._cache.values())
+    fixed, _ = problem._compiled("step_energy", (), True)
+    assert fixed.problem._cache.param_prog is not None and fixed.problem.is_dpp()
+    assert reuse.build_counts() == {"cvxpy spring problem": 3}  # rms_torque, peak_torque|eps, step_energy|rate
+
+
+def _designs(problem):
+    """Every convex optimum, an epsilon-constrained one and a catalogue one: (rate, phi0, value, duals)."""
+    out = [problem.solve(o) for o in CONVEX_OBJECTIVES]
+    out.append(problem.solve("peak_torque", {"step_energy": out[3].value * 1.1}))
+    out.append(problem.best_balance_point(21.1, "rms_torque"))
+    return [(d.rate, d.balance_point, d.value, d.status, d.duals) for d in out]
+
+
+def test_compiled_problems_are_shared_by_motions_of_one_structure_and_forget_them():
+    """A second motion with the same sizes reuses every compiled problem (no build), and
+    the results depend only on the motion: solving A, then B, then A again gives A's
+    results exactly (==), as fresh builds do. Motions of another sample count build anew."""
+    slow_like = gait(period=1.7, name="other")  # same sample count as SLOW, other numbers
+    reuse.clear()
+    fresh_a = _designs(SpringProblem([SLOW], SEED001_DRIVE))
+    reuse.clear()
+    fresh_b = _designs(SpringProblem([slow_like], SEED001_DRIVE))
+    builds = reuse.build_counts()
+    reuse.clear()
+    a = _designs(SpringProblem([SLOW], SEED001_DRIVE))
+    b = _designs(SpringProblem([slow_like], SEED001_DRIVE))
+    again = _designs(SpringProblem([SLOW], SEED001_DRIVE))
+    assert reuse.build_counts() == builds  # B and the second A built nothing
+    # repr: exact floats, and NaN (balance point of a zero rate) equal to itself
+    assert repr(a) == repr(fresh_a) == repr(again) and repr(b) == repr(fresh_b)
+    assert repr(a) != repr(b)  # ... and the data did change
+    _designs(SpringProblem([gait(period=1.2, n=150, name="short")], SEED001_DRIVE))
+    assert reuse.build_counts()["cvxpy spring problem"] == 2 * builds["cvxpy spring problem"]
+
+
+def test_each_thread_builds_its_own_problems():
+    """Compiled problems hold parameter values, so threads (Dask workers) must not share them."""
+    import threading
+
+    reuse.clear()
+    SpringProblem([SLOW], SEED001_DRIVE).solve("peak_torque")
+    counts = []
+    worker = threading.Thread(target=lambda: (SpringProblem([SLOW], SEED001_DRIVE).solve("peak_torque"),
+                                              counts.append(reuse.build_counts())))
+    worker.start()
+    worker.join()
+    assert counts == [{"cvxpy spring problem": 1}]
+    assert reuse.build_counts() == {"cvxpy spring problem": 1}
 
 
 def test_solvers_follow_the_problem_class():
@@ -304,10 +351,10 @@ def test_osqp_failure_falls_back_to_clarabel(monkeypatch):
 
     real_run = convex._run
 
-    def failing_osqp(problem, solver):
+    def failing_osqp(problem, solver, warm):
         if solver == "OSQP":
             return st.ITERATION_LIMIT, 0.5
-        return real_run(problem, solver)
+        return real_run(problem, solver, warm)
 
     problem = SpringProblem([SLOW], SEED001_DRIVE)
     reference = problem.solve("rms_torque")

@@ -33,9 +33,15 @@ d_max`` written as ``|k phi_j - s| <= d_max k`` (linear; only the extreme
 angles matter); optional spring torque ``|k (phi_j - phi0)| <= tau_s_max``;
 optional current limit ``|i_j| <= i_max``; epsilon constraints ``f(x) <= eps``
 on other objectives (Pareto fronts); optionally a fixed catalogue rate
-``k == k_fixed``.  Each combination of (objective, epsilon-constrained
-objectives, fixed rate or not) is compiled once with cvxpy parameters
-(DPP), so re-solving with new ``eps`` or ``k_fixed`` values reuses it.
+``k == k_fixed``.  Every number of the motions and limits is a cvxpy
+parameter (DPP), so a compiled problem depends only on its structure: the
+objective, the epsilon-constrained objectives, fixed rate or not, which
+limits exist, the sample count and the (padded) number of extreme samples per
+motion.  Each structure is compiled once per worker thread
+(:mod:`exoopt.optimise.reuse`) and serves every later case and re-solve with
+new data, ``eps`` or ``k_fixed``.  The first solve of each
+:class:`SpringProblem` starts cold, so results never depend on what a worker
+solved before.
 
 A zero rate (``k < RATE_ZERO_TOL``) means the spring is disengaged; the
 deflection constraint then forces ``s = 0`` and the balance point is
@@ -60,6 +66,7 @@ from exoopt.actuators.geared_motor import GearedMotor
 from exoopt.actuators.parallel_spring import ParallelSpring
 from exoopt.metrics import drive_metrics
 from exoopt.optimise import status as st
+from exoopt.optimise.reuse import reuse
 
 __all__ = [
     "CONVEX_OBJECTIVES",
@@ -80,8 +87,11 @@ RATE_ZERO_TOL = 1e-6
 _RMS_METRICS = ("rms_torque", "rms_current", "rms_power")
 _MARGINS = ("current_margin", "speed_margin", "deflection_margin", "spring_torque_margin")
 _DUAL_RTOL = 1e-6
-# OSQP: cvxpy defaults (1e-5 tolerances) followed by solution polishing,
-# which cvxpy enables only on a fresh setup, hence no warm start for OSQP.
+# OSQP: 1e-8 tolerances (cvxpy's 1e-5 leave rates of a few 1e-6 N m/rad where
+# the optimum is k = 0) and solution polishing, which cvxpy enables only on a
+# fresh setup, hence no warm start for OSQP.
+_OPTIONS = {"HIGHS": {}, "OSQP": {"eps_abs": 1e-8, "eps_rel": 1e-8, "max_iter": 50_000},
+            "CLARABEL": {}}
 _WARM_START = {"HIGHS": True, "OSQP": False, "CLARABEL": True}
 
 
@@ -202,7 +212,7 @@ class _Compiled:
     eps: dict
     rate: cp.Parameter | None
     named: dict
-    samples: dict
+    params: dict
     solver: str
     mean_square: bool
 
@@ -236,8 +246,8 @@ class SpringProblem:
 
     Notes
     -----
-    The dataclass is frozen; it memoises compiled solver problems in a
-    private dict (also used by :mod:`exoopt.optimise.nlp`), which does not
+    The dataclass is frozen; it memoises its solver data and the Ipopt
+    problems of :mod:`exoopt.optimise.nlp` in a private dict, which does not
     take part in comparisons.
     """
 
@@ -401,16 +411,16 @@ class SpringProblem:
         for key in (objective, *eps):
             if key not in CONVEX_OBJECTIVES:
                 raise ValueError(f"{key!r} is not convex; use exoopt.optimise.nlp.solve")
-        compiled = self._compiled(objective, tuple(sorted(eps)), rate is not None)
+        compiled, warm = self._compiled(objective, tuple(sorted(eps)), rate is not None)
         for key, value in eps.items():
             compiled.eps[key].value = value
         if rate is not None:
             compiled.rate.value = float(rate)
-        status, elapsed = _run(compiled.problem, compiled.solver)
+        status, elapsed = _run(compiled.problem, compiled.solver, warm)
         solver = compiled.solver
         if solver == "OSQP" and status != st.OPTIMAL:
             # ADMM can stall on problems with many active constraints.
-            status, extra = _run(compiled.problem, "CLARABEL")
+            status, extra = _run(compiled.problem, "CLARABEL", warm)
             solver, elapsed = "CLARABEL", elapsed + extra
         if not st.is_success(status):
             return SpringDesign(math.nan, math.nan, objective, math.nan, status, solver, elapsed, {}, eps)
@@ -419,21 +429,14 @@ class SpringProblem:
             value = math.sqrt(max(value, 0.0))
         k = float(rate) if rate is not None else float(compiled.k.value)
         k_rate, balance = self.design_from_ks(k, float(compiled.s.value))
-        return SpringDesign(
-            k_rate,
-            balance,
-            objective,
-            value,
-            status,
-            solver,
-            elapsed,
-            binding_duals(
-                {name: c.dual_value for name, c in compiled.named.items()},
-                float(compiled.problem.value),
-                compiled.samples,
-            ),
-            eps,
-        )
+        duals = {self._case_named(name): c.dual_value for name, c in compiled.named.items()}
+        return SpringDesign(k_rate, balance, objective, value, status, solver, elapsed,
+                            binding_duals(duals, float(compiled.problem.value), self._samples()), eps)
+
+    def _case_named(self, name: str) -> str:
+        """``"current_max:0"`` -> ``"current_max:<name of case 0>"``; other names unchanged."""
+        base, sep, index = name.rpartition(":")
+        return f"{base}:{self.cases[int(index)].name}" if sep else name
 
     def best_balance_point(
         self, rate: float, objective: str = "rms_torque", eps: Mapping | None = None
@@ -452,43 +455,132 @@ class SpringProblem:
             return 0.0, math.nan
         return k, s / k
 
-    def _compiled(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
-        key = ("cvxpy", objective, eps_keys, fixed_rate)
-        if key not in self._cache:
-            self._cache[key] = self._build(objective, eps_keys, fixed_rate)
-        return self._cache[key]
+    def _compiled(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> tuple[_Compiled, bool]:
+        """The compiled problem of this structure, loaded with this problem's data.
+
+        Returns the problem and whether this :class:`SpringProblem` used it
+        before (the first solve of every problem starts cold, so results do not
+        depend on the cases a worker solved earlier).
+        """
+        data = self._data()
+        key = (objective, eps_keys, fixed_rate, self.max_spring_torque is not None, self._limits_current,
+               self.combine, self.case_weights, tuple((d["w"].size, d["up_phi"].size, d["lo_phi"].size)
+                                                       for d in data))
+        compiled = reuse("cvxpy spring problem", key, lambda: self._build(objective, eps_keys, fixed_rate))
+        for name, value in self._scalars().items():
+            if name in compiled.params:
+                compiled.params[name].value = value
+        for i, d in enumerate(data):
+            for name, value in d.items():
+                compiled.params[f"{name}:{i}"].value = value
+        used = self._cache.setdefault("cvxpy used", set())
+        warm = key in used
+        used.add(key)
+        return compiled, warm
+
+    @property
+    def _limits_current(self) -> bool:
+        return self.enforce_current_limit and math.isfinite(self.motor.current_limit)
+
+    def _scalars(self) -> dict[str, float]:
+        m = self.motor
+        phi_min, phi_max = self.phi_range
+        return {"k_min": self.k_bounds[0], "k_max": self.k_bounds[1], "phi_min": phi_min, "phi_max": phi_max,
+                "max_deflection": self.max_deflection, "max_spring_torque": self.max_spring_torque,
+                "current_limit": m.current_limit, "inv_kt": 1.0 / m.torque_per_current}
+
+    def _data(self) -> list[dict[str, np.ndarray]]:
+        """Per case, the numbers the compiled problems take as parameters (computed once).
+
+        ``phi``/``off`` [rad, N m] give the drive torque ``k phi - s + off``;
+        ``*_a`` the same divided by the torque per current [A]; ``up_*`` /
+        ``lo_*`` the samples that can be extreme (:func:`extreme_samples`),
+        padded by repeating the last one to a power of two so that motions of
+        similar shape share one compiled problem; ``e``, ``a``, ``c_ra``,
+        ``e2a`` the power-cone data of :meth:`_power_below`; ``w`` the
+        quadrature weights [s] and ``sw`` their normalised square roots.
+        """
+        if "data" in self._cache:
+            return self._cache["data"]
+        m = self.motor
+        kt = m.torque_per_current
+        data, samples = [], {}
+        for case in self.cases:
+            off = m.drive_torque(case.tau_joint, case.qd, case.qdd)
+            upper, lower = extreme_samples(case.phi, off)
+            samples[case.name] = (upper, lower)
+            up, lo = _padded(upper), _padded(lower)
+            e = m.torque_constant * m.motor_speed(case.qd) / (2 * m.resistance)
+            a = np.sqrt(1 + e**2)
+            sw = np.sqrt(case.weights / case.weights.sum())
+            data.append({
+                "w": case.weights, "sw_phi": sw * case.phi, "sw": sw, "sw_off": sw * off,
+                "phi_a": case.phi / kt, "off_ae": off / kt + e, "c_ra": 1 / (m.resistance * a), "e2a": e**2 / a,
+                "a": a, "up_phi": case.phi[up], "up_off": off[up], "lo_phi": case.phi[lo], "lo_off": off[lo],
+                "up_phi_a": case.phi[up] / kt, "up_off_a": off[up] / kt,
+                "lo_phi_a": case.phi[lo] / kt, "lo_off_a": off[lo] / kt,
+            })
+        self._cache["data"], self._cache["samples"] = data, samples
+        return data
+
+    def _samples(self) -> dict[str, np.ndarray]:
+        """Sample index of each row of the reduced vector constraints, by constraint name."""
+        self._data()
+        out = {}
+        for name, (upper, lower) in self._cache["samples"].items():
+            out[f"current_max:{name}"], out[f"current_min:{name}"] = _padded(upper), _padded(lower)
+        return out
 
     def _build(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
+        """Compile the problem with every number of the cases as a cvxpy parameter.
+
+        Only sizes and the choice of constraints come from ``self``; constraint
+        names carry the case index (``current_max:0``), renamed by :meth:`solve`.
+        """
+        params: dict[str, cp.Parameter] = {}
+
+        def par(name: str, like=None, nonneg: bool = False) -> cp.Parameter:
+            shape = () if like is None else np.shape(like)
+            params[name] = cp.Parameter(shape, name=name.replace(":", "_"), nonneg=nonneg)
+            return params[name]
+
         k = cp.Variable(name="k")
         s = cp.Variable(name="s")
-        lo, hi = self.k_bounds
-        phi_min, phi_max = self.phi_range
+        phi_min, phi_max, dmax = par("phi_min"), par("phi_max"), par("max_deflection", nonneg=True)
         named = {
-            "k_min": k >= lo,
-            "k_max": k <= hi,
+            "k_min": k >= par("k_min", nonneg=True),
+            "k_max": k <= par("k_max", nonneg=True),
             # phi_max - phi0 <= d_max and phi0 - phi_min <= d_max, times k >= 0
-            "deflection_flexion": k * phi_max - s <= self.max_deflection * k,
-            "deflection_extension": s - k * phi_min <= self.max_deflection * k,
+            "deflection_flexion": k * phi_max - s <= dmax * k,
+            "deflection_extension": s - k * phi_min <= dmax * k,
         }
         if self.max_spring_torque is not None:
-            named["spring_torque_flexion"] = k * phi_max - s <= self.max_spring_torque
-            named["spring_torque_extension"] = s - k * phi_min <= self.max_spring_torque
+            tau_s = par("max_spring_torque", nonneg=True)
+            named["spring_torque_flexion"] = k * phi_max - s <= tau_s
+            named["spring_torque_extension"] = s - k * phi_min <= tau_s
         rate = None
         if fixed_rate:
-            rate = cp.Parameter(nonneg=True, name="k_fixed")
+            rate = par("k_fixed", nonneg=True)
             named["rate_fixed"] = k == rate
-        signals = [self._signals(case, k, s) for case in self.cases]
-        samples = {}  # sample index of each row of the reduced vector constraints
-        if self.enforce_current_limit and math.isfinite(self.motor.current_limit):
-            for case, (_, current, upper, lower) in zip(self.cases, signals):
-                named[f"current_max:{case.name}"] = current[upper] <= self.motor.current_limit
-                named[f"current_min:{case.name}"] = current[lower] >= -self.motor.current_limit
-                samples[f"current_max:{case.name}"] = upper
-                samples[f"current_min:{case.name}"] = lower
+        inv_kt = par("inv_kt", nonneg=True)
+        signals = []
+        for i, d in enumerate(self._data()):
+            p = {name: par(f"{name}:{i}", value, nonneg=name in ("w", "sw", "c_ra", "e2a", "a"))
+                 for name, value in d.items()}
+            signals.append({
+                "w": p["w"], "a": p["a"], "c_ra": p["c_ra"], "e2a": p["e2a"],
+                "tau_up": k * p["up_phi"] - s + p["up_off"], "tau_lo": k * p["lo_phi"] - s + p["lo_off"],
+                "rms_scaled": k * p["sw_phi"] - s * p["sw"] + p["sw_off"],
+                "current_e": k * p["phi_a"] - s * inv_kt + p["off_ae"],  # i + e [A]
+            })
+            if self._limits_current:
+                i_max = params.get("current_limit") or par("current_limit", nonneg=True)
+                named[f"current_max:{i}"] = k * p["up_phi_a"] - s * inv_kt + p["up_off_a"] <= i_max
+                named[f"current_min:{i}"] = k * p["lo_phi_a"] - s * inv_kt + p["lo_off_a"] >= -i_max
         epigraphs = []  # auxiliary constraints, not reported as duals
         eps = {}
         for key in eps_keys:
-            eps[key] = cp.Parameter(nonneg=True, name=f"eps_{key}")
+            eps[key] = par(f"eps_{key}", nonneg=True)
             bounds, aux = self._bound(key, signals, eps[key])
             named.update(bounds)
             epigraphs += aux
@@ -496,8 +588,8 @@ class SpringProblem:
         # square; the worst of several cases is minimised as a max of norms.
         mean_square = objective == "rms_torque" and (len(self.cases) == 1 or self.combine == "weighted")
         per_case = []
-        for case, sig in zip(self.cases, signals):
-            expr, aux = self._case_expr(objective, case, sig, mean_square)
+        for sig in signals:
+            expr, aux = self._case_expr(objective, sig, mean_square)
             per_case.append(expr)
             epigraphs += aux
         problem = cp.Problem(cp.Minimize(self._combine_expr(per_case)), list(named.values()) + epigraphs)
@@ -511,17 +603,10 @@ class SpringProblem:
             solver = "OSQP"
         else:
             solver = "CLARABEL"
-        return _Compiled(problem, k, s, eps, rate, named, samples, solver, mean_square)
+        return _Compiled(problem, k, s, eps, rate, named, params, solver, mean_square)
 
-    def _signals(self, case: LoadCase, k, s):
-        """cvxpy drive torque [N m] and current [A] of one case, shape (N,),
-        and the samples that can attain their max / min (:func:`extreme_samples`)."""
-        m = self.motor
-        offset = m.drive_torque(case.tau_joint, case.qd, case.qdd)
-        tau_drive = k * case.phi - s + offset
-        return (tau_drive, tau_drive / m.torque_per_current, *extreme_samples(case.phi, offset))
-
-    def _power_below(self, case: LoadCase, current, bound) -> cp.Constraint:
+    @staticmethod
+    def _power_below(sig: dict, bound) -> cp.Constraint:
         """SOC form of ``P_j <= bound_j`` for the samples of one case.
 
         ``P = R i**2 + c i`` with ``c = K n qd`` equals ``R (i + e)**2 - R e**2``
@@ -532,26 +617,21 @@ class SpringProblem:
         cones are badly conditioned.  The cones involve only ``(k, s)`` and
         ``bound``, which keeps the conic problem small.
         """
-        m = self.motor
-        e = m.torque_constant * m.motor_speed(case.qd) / (2 * m.resistance)
-        a = np.sqrt(1 + e**2)
-        x = current + e
-        y_a = cp.multiply(1 / (m.resistance * a), bound) + e**2 / a
-        return cp.SOC(y_a + a, cp.vstack([2 * x, y_a - a]), axis=0)
+        y_a = cp.multiply(sig["c_ra"], bound) + sig["e2a"]
+        return cp.SOC(y_a + sig["a"], cp.vstack([2 * sig["current_e"], y_a - sig["a"]]), axis=0)
 
-    def _case_expr(self, key: str, case: LoadCase, signals, mean_square: bool):
+    def _case_expr(self, key: str, sig: dict, mean_square: bool):
         """Convex expression of objective ``key`` for one case, with its epigraph constraints."""
-        tau_drive, current, upper, lower = signals
         if key == "peak_torque":
-            return cp.maximum(cp.max(tau_drive[upper]), cp.max(-tau_drive[lower])), []
+            return cp.maximum(cp.max(sig["tau_up"]), cp.max(-sig["tau_lo"])), []
         if key == "rms_torque":
-            scaled = cp.multiply(np.sqrt(case.weights / case.weights.sum()), tau_drive)
-            return (cp.sum_squares(scaled) if mean_square else cp.norm(scaled, 2)), []
+            return (cp.sum_squares(sig["rms_scaled"]) if mean_square else cp.norm(sig["rms_scaled"], 2)), []
+        n = sig["w"].shape[0]
         if key == "peak_power":  # max_j max(P_j, 0)
             t = cp.Variable(nonneg=True)
-            return t, [self._power_below(case, current, t * np.ones(case.t.size))]
-        u = cp.Variable(case.t.size, nonneg=True)  # step_energy: u_j >= max(P_j, 0)
-        return u @ case.weights, [self._power_below(case, current, u)]
+            return t, [self._power_below(sig, t * np.ones(n))]
+        u = cp.Variable(n, nonneg=True)  # step_energy: u_j >= max(P_j, 0)
+        return u @ sig["w"], [self._power_below(sig, u)]
 
     def _combine_expr(self, per_case: list):
         if len(per_case) == 1:
@@ -560,22 +640,25 @@ class SpringProblem:
             return cp.maximum(*per_case)
         return sum(w * f for w, f in zip(self.case_weights, per_case))
 
-    def _bound(self, key: str, signals, eps: cp.Parameter) -> tuple[dict, list]:
+    def _bound(self, key: str, signals: list, eps: cp.Parameter) -> tuple[dict, list]:
         """Named constraints ``objective key <= eps`` (combined over cases) and their epigraphs."""
         exprs, aux = [], []
-        for case, sig in zip(self.cases, signals):
-            expr, extra = self._case_expr(key, case, sig, False)
+        for sig in signals:
+            expr, extra = self._case_expr(key, sig, False)
             exprs.append(expr)
             aux += extra
         if self.combine == "worst":
-            return {f"eps_{key}:{c.name}": e <= eps for c, e in zip(self.cases, exprs)}, aux
+            return {f"eps_{key}:{i}": e <= eps for i, e in enumerate(exprs)}, aux
         if key == "rms_torque":  # sqrt(sum_c w_c rms_c**2) as one norm
-            stacked = cp.hstack(
-                [math.sqrt(w) * cp.multiply(np.sqrt(c.weights / c.weights.sum()), sig[0])
-                 for w, c, sig in zip(self.case_weights, self.cases, signals)]
-            )
+            stacked = cp.hstack([math.sqrt(w) * sig["rms_scaled"] for w, sig in zip(self.case_weights, signals)])
             return {f"eps_{key}": cp.norm(stacked, 2) <= eps}, aux
         return {f"eps_{key}": self._combine_expr(exprs) <= eps}, aux
+
+
+def _padded(index: np.ndarray) -> np.ndarray:
+    """``index`` padded with its last entry to a power-of-two length (at least 8)."""
+    size = max(8, 1 << (len(index) - 1).bit_length())
+    return np.concatenate([index, np.full(size - len(index), index[-1])])
 
 
 @functools.cache
@@ -596,16 +679,17 @@ def _silence_highs_banner() -> None:
         os.close(null)
 
 
-def _run(problem: cp.Problem, solver: str) -> tuple[str, float]:
-    """Solve; return (status, wall time [s]).  cvxpy's inaccuracy warning is
-    silenced because the status ``optimal_inaccurate`` carries it."""
+def _run(problem: cp.Problem, solver: str, warm: bool) -> tuple[str, float]:
+    """Solve; return (status, wall time [s]).  ``warm``: start from the previous
+    solution where the solver can (:data:`_WARM_START`).  cvxpy's inaccuracy
+    warning is silenced because the status ``optimal_inaccurate`` carries it."""
     if solver == "HIGHS":
         _silence_highs_banner()
     start = time.perf_counter()
     try:
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=solver, warm_start=_WARM_START[solver])
+            problem.solve(solver=solver, warm_start=warm and _WARM_START[solver], **_OPTIONS[solver])
         status = st.from_cvxpy(problem.status)
     except cp.SolverError:
         status = st.SOLVER_ERROR
@@ -683,6 +767,7 @@ def binding_duals(duals: Mapping, objective_value: float, samples: Mapping) -> d
                 out[name] = float(dual[0])
             continue
         index = samples.get(name, np.arange(dual.size))
-        for row in np.flatnonzero(np.abs(dual) > threshold):
-            out[f"{name}[{index[row]}]"] = float(dual[row])
+        for row in np.flatnonzero(np.abs(dual) > threshold):  # repeated samples: their sum
+            key = f"{name}[{index[row]}]"
+            out[key] = out.get(key, 0.0) + float(dual[row])
     return out

@@ -1,8 +1,11 @@
 """A 1 000-case spring study: serial, 2 local workers, 2-worker Dask LocalCluster.
 
 Each case is a catalogue-spring gait case (200 samples, peak-torque
-objective; ~50 ms). The ratio is serial time / parallel time: the speed-up
-(goal >= 1.8x with 2 workers on a 2-core machine).
+objective; ~20 ms). The ratio is serial time / parallel time: the speed-up
+(goal >= 1.8x with 2 workers on a 2-core machine). The first rows show what
+building solver problems once per worker (:mod:`exoopt.optimise.reuse`) saves
+against building them for every case, in this process: 200 such cases, and 3
+free-spring cases (500 samples, peak torque and RMS power with Ipopt, a front).
 """
 
 from __future__ import annotations
@@ -13,7 +16,10 @@ from pathlib import Path
 
 import yaml
 
+from exoopt.optimise import reuse
+from exoopt.study.config import load_study
 from exoopt.study.runner import run_study
+from exoopt.study.tasks import TASKS
 
 STUDY = {
     "study": "scaling",
@@ -36,19 +42,43 @@ def _timed(cfg: Path, out: Path, **kw) -> float:
     return time.perf_counter() - t0
 
 
+def _reuse_row(cfg: Path, n: int, what: str) -> dict:
+    """The first n cases of a study in this process, solver problems reused vs rebuilt for every case."""
+    _, cases = load_study(cfg)
+    studies = [case for _, case in cases[:n]]
+
+    def run_all(rebuild: bool) -> float:
+        reuse.clear()
+        t0 = time.perf_counter()
+        for study in studies:
+            if rebuild:
+                reuse.clear()
+            TASKS[study.task.kind][1](study)
+        return time.perf_counter() - t0
+
+    rebuilt, reused = run_all(True), run_all(False)
+    return {"name": f"{n} {what} in one process, solver problems built once per worker",
+            "seconds": reused, "baseline": "problems built for every case", "baseline_seconds": rebuilt,
+            "note": f"builds {reuse.build_counts()} for {n} cases"}
+
+
 def bench() -> list[dict]:
     from dask.distributed import LocalCluster
 
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(tmp) / "scaling.yaml"
         cfg.write_text(yaml.safe_dump(STUDY))
+        free = Path(tmp) / "free.yaml"  # RMS power with Ipopt, fronts: ~3 s per case
+        free.write_text(yaml.safe_dump({**STUDY, "task": {**STUDY["task"], "n_samples": 500, "spring": {"mode": "free"},
+                                                          "objectives": ["peak_torque", "rms_power"]}}))
+        rows = [_reuse_row(cfg, 200, "catalogue-spring cases"), _reuse_row(free, 3, "free-spring cases")]
         n = 1000
         serial = _timed(cfg, Path(tmp) / "serial", workers=1)
         pool = _timed(cfg, Path(tmp) / "pool", workers=2)
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
             dask = _timed(cfg, Path(tmp) / "dask", dask=cl.scheduler_address)
     rate = f"serial {n / serial:.1f} cases/s"
-    return [
+    return rows + [
         {"name": f"{n}-case spring study, 2 local worker processes", "seconds": pool,
          "baseline": "serial, this process", "baseline_seconds": serial,
          "note": f"{rate}; pool {n / pool:.1f} cases/s (goal: speed-up >= 1.8x)"},

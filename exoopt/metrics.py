@@ -114,7 +114,7 @@ def rms(x, w):
     ----------
     x : array_like, shape (..., N), or CasADi column (N, 1)
         Samples (any unit U).
-    w : array_like, shape (N,)
+    w : array_like, shape (N,), or CasADi column (N, 1)
         Non-negative quadrature weights [s].
 
     Returns
@@ -122,8 +122,8 @@ def rms(x, w):
     float, numpy.ndarray of shape (...), or CasADi scalar
         RMS value [U].
     """
-    total = float(np.sum(w))
-    if is_symbolic(x):
+    total = ca.sum1(_column(w)) if is_symbolic(w) else float(np.sum(w))
+    if is_symbolic(x, w):
         return ca.sqrt(_weighted_sum(x**2, w) / total)
     return np.sqrt(_weighted_sum(np.asarray(x) ** 2, w) / total)
 

@@ -16,7 +16,7 @@ import pytest
 from exoopt.actuators.geared_motor import SEED001_DRIVE, GearedMotor
 from exoopt.actuators.parallel_spring import SPRING_CATALOGUE
 from exoopt.metrics import motor_metrics, quadrature_weights
-from exoopt.optimise import reuse
+from exoopt.optimise import nlp, reuse
 from exoopt.optimise import status as st
 from exoopt.optimise.convex import CONVEX_OBJECTIVES, LoadCase, SpringProblem
 
@@ -246,10 +246,13 @@ def test_problems_are_dpp_and_resolving_does_not_recompile():
 
 
 def _designs(problem):
-    """Every convex optimum, an epsilon-constrained one and a catalogue one: (rate, phi0, value, duals)."""
+    """Every convex optimum, epsilon-constrained and catalogue ones, the RMS-power (Ipopt) ones:
+    (rate, phi0, value, status, duals)."""
     out = [problem.solve(o) for o in CONVEX_OBJECTIVES]
     out.append(problem.solve("peak_torque", {"step_energy": out[3].value * 1.1}))
     out.append(problem.best_balance_point(21.1, "rms_torque"))
+    out.append(nlp.solve(problem, "rms_power"))  # Ipopt, multi-started from the convex optima
+    out.append(nlp.solve(problem, "rms_power", {"peak_torque": out[0].value * 1.2}, rate=21.1))
     return [(d.rate, d.balance_point, d.value, d.status, d.duals) for d in out]
 
 
@@ -272,7 +275,7 @@ def test_compiled_problems_are_shared_by_motions_of_one_structure_and_forget_the
     assert repr(a) == repr(fresh_a) == repr(again) and repr(b) == repr(fresh_b)
     assert repr(a) != repr(b)  # ... and the data did change
     _designs(SpringProblem([gait(period=1.2, n=150, name="short")], SEED001_DRIVE))
-    assert reuse.build_counts()["cvxpy spring problem"] == 2 * builds["cvxpy spring problem"]
+    assert reuse.build_counts() == {kind: 2 * n for kind, n in builds.items()}
 
 
 def test_each_thread_builds_its_own_problems():

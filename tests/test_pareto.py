@@ -102,7 +102,7 @@ def test_nlp_keeps_the_best_converged_start(monkeypatch):
         20.0: (st.OPTIMAL_INACCURATE, (20.0, 3.0, 3.0, {"k_max": 1.0}), 0.2),
         30.0: (st.SOLVER_ERROR, None, 0.3),
     }
-    monkeypatch.setattr(nlp, "_run", lambda compiled, k0, s0: runs[k0])
+    monkeypatch.setattr(nlp, "_run", lambda compiled, problem, k0, s0: runs[k0])
     problem = SpringProblem([SLOW], SEED001_DRIVE)
     design = nlp.solve(problem, starts=[(30.0, 0.1), (10.0, 0.1), (20.0, 0.1)])
     assert (design.rate, design.balance_point, design.value) == (20.0, 0.15, 3.0)

@@ -492,24 +492,23 @@ class SpringProblem:
     def _data(self) -> list[dict[str, np.ndarray]]:
         """Per case, the numbers the compiled problems take as parameters (computed once).
 
-        ``phi``/``off`` [rad, N m] give the drive torque ``k phi - s + off``;
-        ``*_a`` the same divided by the torque per current [A]; ``up_*`` /
-        ``lo_*`` the samples that can be extreme (:func:`extreme_samples`),
-        padded by repeating the last one to a power of two so that motions of
-        similar shape share one compiled problem; ``e``, ``a``, ``c_ra``,
-        ``e2a`` the power-cone data of :meth:`_power_below`; ``w`` the
-        quadrature weights [s] and ``sw`` their normalised square roots.
+        With ``off`` the drive torque at ``k = s = 0`` [N m] (so the drive
+        torque is ``k phi - s + off``) and ``kt`` the torque per current
+        [N m/A]: ``w`` the quadrature weights [s]; ``sw = sqrt(w / sum w)``,
+        ``sw_phi``, ``sw_off`` (RMS rows); ``phi_a = phi / kt`` [rad A/(N m)],
+        ``off_ae = off / kt + e`` [A] and ``c_ra``, ``e2a``, ``a`` (the power
+        cones of :meth:`_power_below`); ``up_*`` / ``lo_*``: ``phi`` and
+        ``off`` (``*_a``: divided by ``kt``) at the :meth:`extreme_rows`.
         """
         if "data" in self._cache:
             return self._cache["data"]
         m = self.motor
         kt = m.torque_per_current
-        data, samples = [], {}
+        data, rows = [], []
         for case in self.cases:
             off = m.drive_torque(case.tau_joint, case.qd, case.qdd)
-            upper, lower = extreme_samples(case.phi, off)
-            samples[case.name] = (upper, lower)
-            up, lo = _padded(upper), _padded(lower)
+            up, lo = (_padded(index) for index in extreme_samples(case.phi, off))
+            rows.append((up, lo))
             e = m.torque_constant * m.motor_speed(case.qd) / (2 * m.resistance)
             a = np.sqrt(1 + e**2)
             sw = np.sqrt(case.weights / case.weights.sum())
@@ -520,15 +519,24 @@ class SpringProblem:
                 "up_phi_a": case.phi[up] / kt, "up_off_a": off[up] / kt,
                 "lo_phi_a": case.phi[lo] / kt, "lo_off_a": off[lo] / kt,
             })
-        self._cache["data"], self._cache["samples"] = data, samples
+        self._cache["data"], self._cache["rows"] = data, rows
         return data
+
+    def extreme_rows(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per case, the samples that can attain the largest / smallest drive torque.
+
+        :func:`extreme_samples` of ``(phi, drive torque at k = s = 0)``, each
+        padded by repeating its last sample to a power-of-two length (at least
+        8), so that motions of similar shape have problems of the same size.
+        """
+        self._data()
+        return self._cache["rows"]
 
     def _samples(self) -> dict[str, np.ndarray]:
         """Sample index of each row of the reduced vector constraints, by constraint name."""
-        self._data()
         out = {}
-        for name, (upper, lower) in self._cache["samples"].items():
-            out[f"current_max:{name}"], out[f"current_min:{name}"] = _padded(upper), _padded(lower)
+        for case, (up, lo) in zip(self.cases, self.extreme_rows()):
+            out[f"current_max:{case.name}"], out[f"current_min:{case.name}"] = up, lo
         return out
 
     def _build(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:

@@ -12,8 +12,9 @@ variables), which Ipopt needs.
 Ipopt finds a local optimum; :func:`solve` therefore starts it from several
 points, by default the optima of the four convex objectives, and keeps the
 best converged result.  Each combination of (objective, epsilon-constrained
-objectives, fixed rate or not) is built once; epsilon values, the fixed rate
-and the start point are Opti parameters / initial values.
+objectives, fixed rate or not, sizes, motor) is built once per worker thread
+(:mod:`exoopt.optimise.reuse`); the motions, bounds, epsilon values, the fixed
+rate and the start point are Opti parameters / initial values.
 """
 
 from __future__ import annotations
@@ -27,18 +28,14 @@ import casadi as ca
 
 from exoopt.metrics import drive_signals, rms
 from exoopt.optimise import status as st
-from exoopt.optimise.convex import (
-    CONVEX_OBJECTIVES,
-    SpringDesign,
-    SpringProblem,
-    binding_duals,
-    extreme_samples,
-)
+from exoopt.optimise.convex import CONVEX_OBJECTIVES, SpringDesign, SpringProblem, binding_duals
+from exoopt.optimise.reuse import reuse
 
 __all__ = ["solve", "convex_starts"]
 
 _RMS_OBJECTIVES = ("rms_torque", "rms_power")
 _IPOPT_PLUGIN = {"print_time": False}
+_SIGNALS = ("phi", "tau_joint", "qd", "qdd")  # per-sample parameters of every case
 _IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 500}
 
 
@@ -51,7 +48,7 @@ class _Compiled:
     eps: dict
     rate: ca.MX | None
     named: dict
-    samples: dict
+    params: dict
 
 
 def convex_starts(problem: SpringProblem, eps: Mapping | None = None, rate: float | None = None):
@@ -132,7 +129,7 @@ def solve(
     first_status = None
     total = 0.0
     for k0, s0 in points:
-        status, result, elapsed = _run(compiled, k0, s0)
+        status, result, elapsed = _run(compiled, problem, k0, s0)
         total += elapsed
         first_status = first_status or status
         if result is not None and (best is None or result[2] < best[1][2]):
@@ -163,7 +160,7 @@ def _as_ks(point, rate: float | None) -> tuple[float, float]:
     return float(k0), 0.0 if math.isnan(balance) else float(k0 * balance)
 
 
-def _run(compiled: _Compiled, k0: float, s0: float):
+def _run(compiled: _Compiled, problem: SpringProblem, k0: float, s0: float):
     """One Ipopt run; returns (status, (k, s, value, duals) or None, time [s])."""
     opti = compiled.opti
     opti.set_initial(compiled.k, k0)
@@ -176,70 +173,97 @@ def _run(compiled: _Compiled, k0: float, s0: float):
     elapsed = time.perf_counter() - start
     status = st.from_ipopt(sol.stats()["return_status"])
     value = float(sol.value(compiled.objective))
-    duals = binding_duals(
-        {name: sol.value(opti.dual(c)) for name, c in compiled.named.items()}, value, compiled.samples
-    )
+    samples = problem._samples()
+    for case, (up, lo) in zip(problem.cases, problem.extreme_rows()):
+        samples[f"eps_peak_torque_max:{case.name}"], samples[f"eps_peak_torque_min:{case.name}"] = up, lo
+    duals = binding_duals({problem._case_named(name): sol.value(opti.dual(c)) for name, c in compiled.named.items()},
+                          value, samples)
     return status, (float(sol.value(compiled.k)), float(sol.value(compiled.s)), value, duals), elapsed
 
 
 def _compiled(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
-    key = ("nlp", objective, eps_keys, fixed_rate)
-    if key not in problem._cache:
-        problem._cache[key] = _build(problem, objective, eps_keys, fixed_rate)
-    return problem._cache[key]
+    """The Opti problem of this structure (built once per worker thread), loaded with this problem's data."""
+    rows = problem.extreme_rows()
+    key = (objective, eps_keys, fixed_rate, problem.max_spring_torque is not None, problem.motor,
+           problem.enforce_current_limit, problem.combine, problem.case_weights,
+           tuple((c.t.size, up.size, lo.size) for c, (up, lo) in zip(problem.cases, rows)))
+    compiled = reuse("ipopt spring problem", key, lambda: _build(problem, objective, eps_keys, fixed_rate))
+    opti, p = compiled.opti, compiled.params
+    phi_min, phi_max = problem.phi_range
+    scalars = {"k_min": problem.k_bounds[0], "k_max": problem.k_bounds[1], "phi_min": phi_min,
+               "phi_max": phi_max, "max_deflection": problem.max_deflection,
+               "max_spring_torque": problem.max_spring_torque}
+    for name, value in scalars.items():
+        if name in p:
+            opti.set_value(p[name], value)
+    for i, (case, (up, lo)) in enumerate(zip(problem.cases, rows)):
+        for name in _SIGNALS:
+            value = getattr(case, name)
+            opti.set_value(p[f"{name}:{i}"], value)
+            opti.set_value(p[f"{name}_up:{i}"], value[up])
+            opti.set_value(p[f"{name}_lo:{i}"], value[lo])
+        opti.set_value(p[f"weights:{i}"], case.weights)
+    return compiled
 
 
 def _build(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rate: bool) -> _Compiled:
+    """Build the Opti problem with every number of the motions and bounds as an Opti parameter.
+
+    Only sizes, the motor and the choice of constraints come from ``problem``;
+    the extreme samples (:meth:`SpringProblem.extreme_rows`) are parameters of their own. Constraint names
+    carry the case index (``current_max:0``), renamed by :func:`_run`.
+    """
     opti = ca.Opti()
+    params: dict[str, ca.MX] = {}
+
+    def par(name: str, rows: int = 1, cols: int = 1) -> ca.MX:
+        params[name] = opti.parameter(rows, cols)
+        return params[name]
+
     k = opti.variable()
     s = opti.variable()
-    lo, hi = problem.k_bounds
-    phi_min, phi_max = problem.phi_range
-    dmax = problem.max_deflection
+    phi_min, phi_max, dmax = par("phi_min"), par("phi_max"), par("max_deflection")
     named = {
-        "k_min": k >= lo,
-        "k_max": k <= hi,
+        "k_min": k >= par("k_min"),
+        "k_max": k <= par("k_max"),
         "deflection_flexion": k * phi_max - s <= dmax * k,
         "deflection_extension": s - k * phi_min <= dmax * k,
     }
     if problem.max_spring_torque is not None:
-        named["spring_torque_flexion"] = k * phi_max - s <= problem.max_spring_torque
-        named["spring_torque_extension"] = s - k * phi_min <= problem.max_spring_torque
+        tau_s = par("max_spring_torque")
+        named["spring_torque_flexion"] = k * phi_max - s <= tau_s
+        named["spring_torque_extension"] = s - k * phi_min <= tau_s
     rate = None
     if fixed_rate:
         rate = opti.parameter()
         named["rate_fixed"] = k == rate
     motor = problem.motor
     signals = []
-    samples = {}  # sample index of each row of the reduced vector constraints
-    for case in problem.cases:
-        tau_motor = ca.DM(case.tau_joint) + k * ca.DM(case.phi) - s
-        tau_drive, current, power = drive_signals(tau_motor, case.qd, case.qdd, motor)
-        upper, lower = extreme_samples(case.phi, motor.drive_torque(case.tau_joint, case.qd, case.qdd))
-        signals.append((tau_drive, power, upper, lower))
+    for i, (case, (up, lo)) in enumerate(zip(problem.cases, problem.extreme_rows())):
+        sig = {"w": par(f"weights:{i}", case.t.size)}
+        for tag, n in (("", case.t.size), ("_up", up.size), ("_lo", lo.size)):
+            phi, tau_joint, qd, qdd = (par(f"{name}{tag}:{i}", n) for name in _SIGNALS)
+            sig[f"tau{tag}"], sig[f"current{tag}"], sig[f"power{tag}"] = drive_signals(
+                tau_joint + k * phi - s, qd, qdd, motor)
+        signals.append(sig)
         if problem.enforce_current_limit and math.isfinite(motor.current_limit):
-            named[f"current_max:{case.name}"] = current[upper.tolist()] <= motor.current_limit
-            named[f"current_min:{case.name}"] = current[lower.tolist()] >= -motor.current_limit
-            samples[f"current_max:{case.name}"] = upper
-            samples[f"current_min:{case.name}"] = lower
+            named[f"current_max:{i}"] = sig["current_up"] <= motor.current_limit
+            named[f"current_min:{i}"] = sig["current_lo"] >= -motor.current_limit
     eps = {}
     for key in eps_keys:
         eps[key] = opti.parameter()
         if problem.combine == "worst":
-            for c, sig in zip(problem.cases, signals):
-                bounds = _worst_bound(opti, key, c, sig, eps[key])
-                named.update(bounds)
-                if key == "peak_torque":
-                    samples[f"eps_{key}_max:{c.name}"], samples[f"eps_{key}_min:{c.name}"] = sig[2:]
+            for i, sig in enumerate(signals):
+                named.update(_worst_bound(opti, key, i, sig, eps[key]))
         else:
-            per_case = [_case_expr(opti, key, c, sig) for c, sig in zip(problem.cases, signals)]
+            per_case = [_case_expr(opti, key, sig) for sig in signals]
             named[f"eps_{key}"] = _weighted(problem, key, per_case) <= eps[key]
-    per_case = [_case_expr(opti, objective, c, sig) for c, sig in zip(problem.cases, signals)]
+    per_case = [_case_expr(opti, objective, sig) for sig in signals]
     if len(per_case) == 1:
         f = per_case[0]
     elif problem.combine == "worst":
         f = opti.variable()  # epigraph of the max over cases
-        for c, fc in zip(problem.cases, per_case):
+        for fc in per_case:
             opti.subject_to(fc <= f)
     else:
         f = _weighted(problem, objective, per_case)
@@ -247,7 +271,7 @@ def _build(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rate: 
         opti.subject_to(constraint)
     opti.minimize(f)
     opti.solver("ipopt", _IPOPT_PLUGIN, _IPOPT_OPTIONS)
-    return _Compiled(opti, k, s, f, eps, rate, named, samples)
+    return _Compiled(opti, k, s, f, eps, rate, named, params)
 
 
 def _weighted(problem: SpringProblem, key: str, per_case: list):
@@ -256,37 +280,32 @@ def _weighted(problem: SpringProblem, key: str, per_case: list):
     return sum(w * f for w, f in zip(problem.case_weights, per_case))
 
 
-def _worst_bound(opti: ca.Opti, key: str, case, signals, eps: ca.MX) -> dict:
-    """Named constraints ``objective key of this case <= eps``; peaks sample-wise (no slack)."""
-    tau_drive, power, upper, lower = signals
+def _worst_bound(opti: ca.Opti, key: str, i: int, sig: dict, eps: ca.MX) -> dict:
+    """Named constraints ``objective key of case i <= eps``; peaks sample-wise (no slack)."""
     if key == "peak_torque":
-        return {
-            f"eps_{key}_max:{case.name}": tau_drive[upper.tolist()] <= eps,
-            f"eps_{key}_min:{case.name}": -tau_drive[lower.tolist()] <= eps,
-        }
+        return {f"eps_{key}_max:{i}": sig["tau_up"] <= eps, f"eps_{key}_min:{i}": -sig["tau_lo"] <= eps}
     if key == "peak_power":
-        return {f"eps_{key}:{case.name}": power <= eps}
-    return {f"eps_{key}:{case.name}": _case_expr(opti, key, case, signals) <= eps}
+        return {f"eps_{key}:{i}": sig["power"] <= eps}
+    return {f"eps_{key}:{i}": _case_expr(opti, key, sig) <= eps}
 
 
-def _case_expr(opti: ca.Opti, key: str, case, signals):
+def _case_expr(opti: ca.Opti, key: str, sig: dict):
     """Smooth expression of objective ``key`` for one case (adds epigraph slacks)."""
-    tau_drive, power, upper, lower = signals
     if key == "rms_torque":
-        return rms(tau_drive, case.weights)
+        return rms(sig["tau"], sig["w"])
     if key == "rms_power":
-        return rms(power, case.weights)
+        return rms(sig["power"], sig["w"])
     if key == "peak_torque":
         z = opti.variable()
-        opti.subject_to(tau_drive[upper.tolist()] <= z)
-        opti.subject_to(-tau_drive[lower.tolist()] <= z)
+        opti.subject_to(sig["tau_up"] <= z)
+        opti.subject_to(-sig["tau_lo"] <= z)
         return z
     if key == "peak_power":
         z = opti.variable()
         opti.subject_to(z >= 0)
-        opti.subject_to(power <= z)
+        opti.subject_to(sig["power"] <= z)
         return z
-    u = opti.variable(case.t.size)  # step_energy: u_j >= max(P_j, 0)
+    u = opti.variable(sig["w"].numel())  # step_energy: u_j >= max(P_j, 0)
     opti.subject_to(u >= 0)
-    opti.subject_to(power <= u)
-    return ca.dot(ca.DM(case.weights), u)
+    opti.subject_to(sig["power"] <= u)
+    return ca.dot(sig["w"], u)

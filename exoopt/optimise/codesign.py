@@ -27,6 +27,7 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -37,7 +38,8 @@ from exoopt.dynamics.tree import PlanarTree, PointForce
 from exoopt.metrics import quadrature_weights
 from exoopt.optimise import status as st
 from exoopt.optimise.drives import Drive, _check_drives, drive_coefficients, motion_metrics
-from exoopt.optimise.timing import flag_pareto, scaled_path
+from exoopt.optimise.reuse import reuse
+from exoopt.optimise.timing import _graph_drive, flag_pareto, scaled_path
 from exoopt.optimise.topp import FunctionPath
 
 __all__ = ["CODESIGN_OBJECTIVES", "CodesignDesign", "CodesignProblem", "codesign_front", "spring_gain"]
@@ -82,8 +84,93 @@ class CodesignDesign:
     successes: int
 
 
+class _CodesignOpti(NamedTuple):
+    """A built co-design problem: the Opti stack, its variables and its parameters by name."""
+
+    opti: ca.Opti
+    T: ca.MX
+    k: dict
+    s: dict
+    z: ca.MX | None
+    slacks: dict
+    params: dict
+
+
+def _codesign_opti(drives: tuple, sprung: tuple, n_samples: int, recuperation: bool, objective: str,
+                   free: bool) -> _CodesignOpti:
+    """Build the Opti problem of :class:`CodesignProblem` from its structure (the arguments, its cache key).
+
+    ``drives`` are the drives without limits and springs
+    (:func:`~exoopt.optimise.timing._graph_drive`). Parameters by name:
+    ``t_lo``, ``t_hi`` [s]; with free springs ``d_max`` [rad] and per sprung
+    joint ``k_lo:<joint>``, ``k_hi:<joint>`` [N m/rad]; per drive number
+    ``jd``, on the samples (N,): ``b:jd`` = ``b L^2``, ``f:jd`` = ``f L``,
+    ``c:jd`` [N m] (drive torque ``b L^2 / T^2 + f L / T + c``), ``phi:jd``
+    (sprung) [rad], ``qd:jd`` = ``L p'`` (energy) [rad]; scalars
+    ``limit:jd`` [N m] and ``speed:jd`` [rad/s], ``qd_max:jd`` [rad] of the
+    speed constraint ``T speed >= qd_max``.
+    """
+    opti = ca.Opti()
+    params = {}
+
+    def parameter(name: str, size: int = 1):
+        params[name] = opti.parameter(size)
+        return params[name]
+
+    n = n_samples
+    T = opti.variable()
+    opti.subject_to(opti.bounded(parameter("t_lo"), T, parameter("t_hi")))
+    # rigid drives: no spring variables at all (k = s = 0 would make the deflection rows degenerate)
+    sprung = sprung if free else ()
+    k = {j: opti.variable() for j in sprung}
+    s = {j: opti.variable() for j in sprung}
+    d_max = parameter("d_max") if sprung else None
+    z = opti.variable() if objective == "peak_torque" else None
+    slacks = {}
+    w = ca.DM(quadrature_weights(np.linspace(0.0, 1.0, n)))
+    energy = 0.0
+    for jd, d in enumerate(drives):
+        tau = parameter(f"b:{jd}", n) / T**2 + parameter(f"f:{jd}", n) / T + parameter(f"c:{jd}", n)
+        if d.joint in k:
+            kj, sj, phi = k[d.joint], s[d.joint], parameter(f"phi:{jd}", n)
+            tau = tau + kj * phi - sj
+            opti.subject_to(opti.bounded(parameter(f"k_lo:{d.joint}"), kj, parameter(f"k_hi:{d.joint}")))
+            opti.subject_to(kj * phi - sj <= kj * d_max)
+            opti.subject_to(kj * phi - sj >= -kj * d_max)
+        lim = parameter(f"limit:{jd}")
+        opti.subject_to(opti.bounded(-lim, tau, lim))
+        # |qd| = L |p'| / T <= speed limit  <=>  T * speed limit >= L max|p'|
+        opti.subject_to(T * parameter(f"speed:{jd}") >= parameter(f"qd_max:{jd}"))
+        if z is not None:
+            opti.subject_to(opti.bounded(-z, tau, z))
+        if objective == "energy":
+            qd = parameter(f"qd:{jd}", n) / T
+            current = tau / d.motor.torque_per_current
+            power = d.motor.electrical_power(current, qd)
+            if recuperation:
+                energy = energy + d.count * T * ca.dot(w, power)
+            else:
+                e = opti.variable(n)
+                slacks[d.joint] = e
+                opti.subject_to(e >= 0)
+                opti.subject_to(e >= power)
+                energy = energy + d.count * T * ca.dot(w, e)
+    opti.minimize({"duration": T, "peak_torque": z, "energy": energy}[objective])
+    opti.solver("ipopt", dict(_IPOPT))
+    return _CodesignOpti(opti, T, k, s, z, slacks, params)
+
+
 class CodesignProblem:
     """Duration and hip/knee parallel springs of a fixed path optimised together (Opti + Ipopt).
+
+    Each Opti problem is built once per worker thread (:func:`~exoopt.optimise.reuse.reuse`)
+    for its structure: the drives without their limits and springs (joints,
+    counts, motor constants), the sprung joints, ``N``, ``recuperation``, the
+    objective and whether the springs are free. Everything else is a
+    parameter: the drive torque coefficients and joint samples of the path
+    (so the tree, the path, the forces and the springs of the other joints),
+    the current and speed limits, ``max_deflection``, the duration and rate
+    bounds.
 
     Parameters
     ----------
@@ -149,7 +236,18 @@ class CodesignProblem:
                                  for d in self.drives)
         self.coef = drive_coefficients(tree, self.base_drives, self.q, qs, qss, self.forces)
         self.qs = qs
-        self._cache: dict = {}
+        # values of the _codesign_opti parameters; the duration and rate bounds are set per solve
+        self._values = {"d_max": self.max_deflection}
+        for jd, (d, col) in enumerate(zip(self.base_drives, self.idx)):
+            rate = self.span * qs[:, col]
+            qd_max = float(np.max(np.abs(rate)))
+            limited = math.isfinite(d.motor.speed_limit) and qd_max > 0
+            self._values.update({
+                f"b:{jd}": self.coef.b[:, jd] * self.span**2, f"f:{jd}": self.coef.f[:, jd] * self.span,
+                f"c:{jd}": self.coef.c[:, jd], f"phi:{jd}": self.q[:, col], f"qd:{jd}": rate,
+                f"limit:{jd}": d.torque_limit,
+                # without a speed limit: T >= 0, never active (T >= duration_bounds[0] > 0)
+                f"speed:{jd}": d.motor.speed_limit if limited else 1.0, f"qd_max:{jd}": qd_max if limited else 0.0})
 
     # ------------------------------------------------------------------ numpy side
     def springs(self, rates: Mapping[str, float], preloads: Mapping[str, float]) -> dict:
@@ -172,59 +270,12 @@ class CodesignProblem:
         return motion_metrics(self.tree, motion, self.drives_with(springs), self.forces, self.recuperation)
 
     # ------------------------------------------------------------------ CasADi side
-    def _build(self, objective: str, free: bool):
-        if (objective, free) in self._cache:
-            return self._cache[objective, free]
-        opti = ca.Opti()
-        n, L = len(self.u), self.span
-        T = opti.variable()
-        t_lo, t_hi = opti.parameter(), opti.parameter()
-        opti.subject_to(opti.bounded(t_lo, T, t_hi))
-        # rigid drives: no spring variables at all (k = s = 0 would make the deflection rows degenerate)
-        sprung = self.sprung if free else ()
-        k = {j: opti.variable() for j in sprung}
-        s = {j: opti.variable() for j in sprung}
-        k_lo = {j: opti.parameter() for j in sprung}
-        k_hi = {j: opti.parameter() for j in sprung}
-        z = opti.variable() if objective == "peak_torque" else None
-        slacks = {}
-        w = ca.DM(self.w_u)
-        energy = 0.0
-        for jd, (d, col) in enumerate(zip(self.base_drives, self.idx)):
-            a_b, a_f, a_c = (ca.DM(getattr(self.coef, name)[:, jd]) for name in ("b", "f", "c"))
-            tau = a_b * L**2 / T**2 + a_f * L / T + a_c
-            phi = ca.DM(self.q[:, col])
-            if d.joint in k:
-                kj, sj = k[d.joint], s[d.joint]
-                tau = tau + kj * phi - sj
-                opti.subject_to(opti.bounded(k_lo[d.joint], kj, k_hi[d.joint]))
-                opti.subject_to(kj * phi - sj <= kj * self.max_deflection)
-                opti.subject_to(kj * phi - sj >= -kj * self.max_deflection)
-            lim = d.torque_limit
-            opti.subject_to(opti.bounded(-lim, tau, lim))
-            qd_max = float(np.max(np.abs(L * self.qs[:, col])))
-            if math.isfinite(d.motor.speed_limit) and qd_max > 0:
-                # |qd| = L |p'| / T <= speed limit  <=>  T >= L max|p'| / limit
-                opti.subject_to(T * d.motor.speed_limit >= qd_max)
-            if z is not None:
-                opti.subject_to(opti.bounded(-z, tau, z))
-            if objective == "energy":
-                qd = ca.DM(L * self.qs[:, col]) / T
-                current = tau / d.motor.torque_per_current
-                power = d.motor.electrical_power(current, qd)
-                if self.recuperation:
-                    energy = energy + d.count * T * ca.dot(w, power)
-                else:
-                    e = opti.variable(n)
-                    slacks[d.joint] = e
-                    opti.subject_to(e >= 0)
-                    opti.subject_to(e >= power)
-                    energy = energy + d.count * T * ca.dot(w, e)
-        opti.minimize({"duration": T, "peak_torque": z, "energy": energy}[objective])
-        opti.solver("ipopt", {k_: v for k_, v in _IPOPT.items()})
-        built = (opti, T, t_lo, t_hi, k, s, k_lo, k_hi, z, slacks)
-        self._cache[objective, free] = built
-        return built
+    def _opti(self, objective: str, free: bool) -> _CodesignOpti:
+        """The Opti problem of this problem's structure, built on the worker thread's first use."""
+        # springs enter only through the torque coefficients (parameters): keyed and built without them
+        drives = tuple(dataclasses.replace(_graph_drive(d), spring=None) for d in self.drives)
+        structure = (drives, self.sprung, len(self.u), self.recuperation, objective, free)
+        return reuse("casadi codesign", structure, lambda: _codesign_opti(*structure))
 
     def _starts(self, n_starts: int, seed: int, t_bounds, k_bounds):
         """Deterministic starts: (T, {k}, {s}); the first at the geometric-mean duration, springs off."""
@@ -272,12 +323,13 @@ class CodesignProblem:
         if not springs_free:
             kb = {j: (0.0, 0.0) for j in self.sprung}
         tb = (float(duration),) * 2 if duration is not None else self.duration_bounds
-        opti, T, t_lo, t_hi, k, s, k_lo, k_hi, z, slacks = self._build(objective, springs_free)
-        opti.set_value(t_lo, tb[0])
-        opti.set_value(t_hi, tb[1])
-        for j in k:
-            opti.set_value(k_lo[j], kb[j][0])
-            opti.set_value(k_hi[j], kb[j][1])
+        opti, T, k, s, z, slacks, params = self._opti(objective, springs_free)
+        values = {**self._values, "t_lo": tb[0], "t_hi": tb[1]}
+        for j in self.sprung:
+            values[f"k_lo:{j}"], values[f"k_hi:{j}"] = kb[j]
+        # a reused Opti holds the values of the problem that solved last: set every parameter
+        for name, par in params.items():
+            opti.set_value(par, values[name])
         best, seconds, successes, tried = None, 0.0, 0, 0
         for T0, k0, s0 in self._starts(n_starts if springs_free else 1, seed, tb, kb):
             tried += 1

@@ -26,6 +26,8 @@ from exoopt.metrics import peak_abs
 from exoopt.motion.trajectory import JointMotion
 from exoopt.optimise import status as st
 from exoopt.optimise.drives import Drive, _check_drives, _drive_series, motion_metrics
+from exoopt.optimise.reuse import reuse
+from exoopt.optimise.timing import _force_parameters, _graph_drive, _symbolic_forces
 
 __all__ = [
     "PredictiveMotion",
@@ -64,6 +66,49 @@ class PredictiveMotion:
     iterations: int
 
 
+def _collocation_nlp(tree: PlanarTree, drives: tuple, where: tuple, n_intervals: int, objective: str,
+                     cog_constrained: bool) -> tuple[ca.Function, tuple]:
+    """Build the NLP of :func:`predictive_motion` from its structure (the arguments, its cache key).
+
+    Parameters ``p``: the mesh interval ``h`` [s] and the force components.
+    Returns the solver and the ``(kind, drive index or None, size)`` blocks of ``g``.
+    """
+    n, nodes = tree.n_dof, n_intervals + 1
+    h = ca.SX.sym("h")
+    forces, force_p = _symbolic_forces(where)
+    q1, v1, a1 = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd"))
+    per_node = ca.Function("id", [q1, v1, a1, force_p], [ca.vertcat(*inverse_dynamics(
+        tree, [q1[i] for i in range(n)], [v1[i] for i in range(n)], [a1[i] for i in range(n)], forces).tau)])
+    com_x = ca.Function("com_x", [q1], [center_of_mass(tree, [q1[i] for i in range(n)])[0]])
+    Q, V, A = (ca.SX.sym(s, n, nodes) for s in ("Q", "V", "A"))
+    tau = per_node.map(nodes)(Q, V, A, ca.repmat(force_p, 1, nodes))
+    w = ca.DM.ones(nodes)  # trapezoidal weights / h
+    w[[0, -1]] = 0.5
+    g = [ca.vec(Q[:, 1:] - Q[:, :-1] - h / 2 * (V[:, 1:] + V[:, :-1])),
+         ca.vec(V[:, 1:] - V[:, :-1] - h / 2 * (A[:, 1:] + A[:, :-1]))]
+    g_blocks = [("defects", None, 2 * n * n_intervals)]
+    cost, z = 0.0, ca.SX.sym("z")
+    for j, d in enumerate(drives):
+        k = tree.index(d.joint)
+        tau_d = d.motor.drive_torque(motor_torque(tau[k, :] / d.count, Q[k, :], d.spring), V[k, :], A[k, :])
+        g.append(tau_d.T)
+        g_blocks.append(("torque", j, nodes))
+        if objective == "torque_squared":
+            cost = cost + d.count * ca.dot(h * w, (tau_d**2).T)
+        else:
+            g += [(z - tau_d).T, (z + tau_d).T]
+            g_blocks.append(("nonnegative", None, 2 * nodes))
+    if cog_constrained:
+        g.append(com_x.map(nodes)(Q).T)
+        g_blocks.append(("cog", None, nodes))
+    x = [ca.vec(Q), ca.vec(V), ca.vec(A)]
+    if objective == "peak_torque":
+        cost = z
+        x.append(z)
+    nlp = {"x": ca.vertcat(*x), "f": cost, "g": ca.vertcat(*g), "p": ca.vertcat(h, force_p)}
+    return ca.nlpsol("collocation", "ipopt", nlp, _IPOPT), tuple(g_blocks)
+
+
 def predictive_motion(tree: PlanarTree, drives: Sequence[Drive], start: Sequence[float], end: Sequence[float],
                       duration: float, n_intervals: int = 50, forces: Sequence[PointForce] = (),
                       objective: str = "torque_squared",
@@ -80,6 +125,13 @@ def predictive_motion(tree: PlanarTree, drives: Sequence[Drive], start: Sequence
     current limits at every node, the whole-body COG's horizontal position in
     ``cog_range`` (kept over the feet). The start guess is the quintic
     rest-to-rest motion (seed 000).
+
+    The NLP is built once per worker thread (:func:`~exoopt.optimise.reuse.reuse`)
+    for its structure: the tree, the drives without their limits (joints,
+    counts, springs, motor constants), where the forces act, ``N``, the
+    objective and whether the COG is bounded. The duration and the force
+    components are parameters; postures, ranges of motion, limits and the
+    COG range are bounds.
 
     Parameters
     ----------
@@ -116,19 +168,11 @@ def predictive_motion(tree: PlanarTree, drives: Sequence[Drive], start: Sequence
     start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     if start.shape != (n,) or end.shape != (n,):
         raise ValueError(f"start and end must have {n} angles {tree.names}")
-    idx = _check_drives(tree, drives)
-    h = duration / n_intervals
-    q1, v1, a1 = (ca.SX.sym(s, n) for s in ("q", "qd", "qdd"))
-    per_node = ca.Function("id", [q1, v1, a1], [ca.vertcat(*inverse_dynamics(
-        tree, [q1[i] for i in range(n)], [v1[i] for i in range(n)], [a1[i] for i in range(n)], forces).tau)])
-    com_x = ca.Function("com_x", [q1], [center_of_mass(tree, [q1[i] for i in range(n)])[0]])
-    Q, V, A = (ca.SX.sym(s, n, nodes) for s in ("Q", "V", "A"))
-    tau = per_node.map(nodes)(Q, V, A)
-    w = np.full(nodes, h)
-    w[[0, -1]] = h / 2
-    g = [ca.vec(Q[:, 1:] - Q[:, :-1] - h / 2 * (V[:, 1:] + V[:, :-1])),
-         ca.vec(V[:, 1:] - V[:, :-1] - h / 2 * (A[:, 1:] + A[:, :-1]))]
-    lbg, ubg = [0.0] * 2 * n * n_intervals, [0.0] * 2 * n * n_intervals
+    _check_drives(tree, drives)
+    where, force_values = _force_parameters(forces)
+    structure = (tree, tuple(_graph_drive(d) for d in drives), where, int(n_intervals), objective,
+                 cog_range is not None)
+    solver, g_blocks = reuse("casadi collocation", structure, lambda: _collocation_nlp(*structure))
     lo_q, hi_q = np.full((n, nodes), -np.inf), np.full((n, nodes), np.inf)
     lo_v, hi_v = np.full((n, nodes), -np.inf), np.full((n, nodes), np.inf)
     for name, (lo, hi) in (joint_bounds or {}).items():
@@ -136,34 +180,27 @@ def predictive_motion(tree: PlanarTree, drives: Sequence[Drive], start: Sequence
     lo_q[:, 0], hi_q[:, 0], lo_q[:, -1], hi_q[:, -1] = start, start, end, end
     if np.any(lo_q > hi_q):
         raise ValueError("start or end posture lies outside joint_bounds")
-    cost, z = 0.0, ca.SX.sym("z")
-    for d, k in zip(drives, idx):
-        tau_d = d.motor.drive_torque(motor_torque(tau[k, :] / d.count, Q[k, :], d.spring), V[k, :], A[k, :])
+    for d in drives:
+        k = tree.index(d.joint)
         lo_v[k], hi_v[k] = -d.motor.speed_limit, d.motor.speed_limit
-        g.append(tau_d.T)
-        lbg += [-d.torque_limit] * nodes
-        ubg += [d.torque_limit] * nodes
-        if objective == "torque_squared":
-            cost = cost + d.count * ca.dot(ca.DM(w), (tau_d**2).T)
-        else:
-            g += [(z - tau_d).T, (z + tau_d).T]
-            lbg += [0.0] * 2 * nodes
-            ubg += [ca.inf] * 2 * nodes
     lo_v[:, [0, -1]] = hi_v[:, [0, -1]] = 0.0
-    if cog_range is not None:
-        g.append(com_x.map(nodes)(Q).T)
-        lbg += [cog_range[0]] * nodes
-        ubg += [cog_range[1]] * nodes
-    x = [ca.vec(Q), ca.vec(V), ca.vec(A)]
     lbx = [lo_q.ravel(order="F"), lo_v.ravel(order="F"), np.full(n * nodes, -np.inf)]
     ubx = [hi_q.ravel(order="F"), hi_v.ravel(order="F"), np.full(n * nodes, np.inf)]
     if objective == "peak_torque":
-        cost = z
-        x.append(z)
         lbx.append([0.0])
         ubx.append([np.inf])
-    solver = ca.nlpsol("collocation", "ipopt", {"x": ca.vertcat(*x), "f": cost, "g": ca.vertcat(*g)},
-                       _IPOPT)
+    lbg, ubg = [], []
+    for kind, j, size in g_blocks:
+        if kind == "torque":
+            lo, hi = -drives[j].torque_limit, drives[j].torque_limit
+        elif kind == "cog":
+            lo, hi = cog_range
+        elif kind == "nonnegative":
+            lo, hi = 0.0, np.inf
+        else:  # "defects"
+            lo, hi = 0.0, 0.0
+        lbg.append(np.full(size, lo))
+        ubg.append(np.full(size, hi))
     # start guess: seed 000's quintic rest-to-rest motion
     u = np.linspace(0.0, 1.0, nodes)
     blend = np.array([10 * u**3 - 15 * u**4 + 6 * u**5, (30 * u**2 - 60 * u**3 + 30 * u**4) / duration,
@@ -176,7 +213,9 @@ def predictive_motion(tree: PlanarTree, drives: Sequence[Drive], start: Sequence
         x0.append([max(peak_abs(row[2]) for row in _drive_series(tree, guess_motion, drives, forces))])
     x0 = np.concatenate(x0)
     tic = time.perf_counter()
-    sol = solver(x0=x0, lbx=np.concatenate(lbx), ubx=np.concatenate(ubx), lbg=np.array(lbg), ubg=np.array(ubg))
+    p = np.concatenate([[duration / n_intervals], force_values])
+    sol = solver(x0=x0, lbx=np.concatenate(lbx), ubx=np.concatenate(ubx), lbg=np.concatenate(lbg),
+                 ubg=np.concatenate(ubg), p=p)
     seconds = time.perf_counter() - tic
     stats = solver.stats()
     xs = np.asarray(sol["x"]).ravel()

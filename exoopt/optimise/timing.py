@@ -17,10 +17,12 @@ those of :mod:`exoopt.optimise.drives`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -36,6 +38,7 @@ from exoopt.motion.trajectory import JointMotion
 from exoopt.optimise import status as st
 from exoopt.optimise.drives import Drive, _check_drives, _drive_series, motion_metrics
 from exoopt.optimise.pareto import non_dominated
+from exoopt.optimise.reuse import reuse
 from exoopt.optimise.topp import FunctionPath, TimeOptimal
 
 __all__ = [
@@ -63,15 +66,26 @@ class MotionFamily:
     names : tuple of str
         Joint names, in tree order.
     evaluate : callable
-        ``evaluate(u, T, theta) -> (q, qd, qdd, g)``: ``u`` ndarray (N,);
+        ``evaluate(u, T, theta, data) -> (q, qd, qdd, g)``: ``u`` ndarray (N,);
         ``T`` float or CasADi scalar [s]; ``theta`` ndarray or CasADi vector
-        (len(theta_names)). Returns lists of ``n`` joint columns (ndarray (N,)
-        for numeric input, CasADi (N, 1) otherwise) [rad, rad/s, rad/s^2] and
-        a list ``g`` of expressions that must be <= 0 (feasibility of the shape).
+        (len(theta_names)); ``data`` the family's numbers on the grid,
+        :meth:`data` (ndarray (N, m), or a CasADi (N, m) parameter of the
+        NLP). Returns lists of ``n`` joint columns (ndarray (N,) for numeric
+        input, CasADi (N, 1) otherwise) [rad, rad/s, rad/s^2] and a list ``g``
+        of expressions that must be <= 0 (feasibility of the shape).
     theta_names : tuple of str
         Shape parameter names (may be empty).
     theta_start, theta_lower, theta_upper : tuple of float
         Start point and bounds of the shape parameters.
+    samples : callable, optional
+        ``samples(u) -> ndarray (N, m)``: case numbers that ``evaluate`` reads
+        from ``data`` (e.g. a path's samples). The NLP takes them as
+        parameters, so families differing only in them share one solver.
+    structure : hashable, optional
+        Everything else ``evaluate`` builds into its expressions (model
+        numbers, reference motion, ...): families with equal ``structure``
+        must give the same expressions of ``(u, T, theta, data)``. None: the
+        family itself identifies them (its callables by identity).
     """
 
     names: tuple
@@ -80,8 +94,13 @@ class MotionFamily:
     theta_start: tuple = ()
     theta_lower: tuple = ()
     theta_upper: tuple = ()
+    samples: Callable | None = None
+    structure: Hashable | None = None
 
     def __post_init__(self) -> None:
+        # tuples: a family without structure is itself a (hashable) solver cache key
+        for name in ("names", "theta_names", "theta_start", "theta_lower", "theta_upper"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
         n = len(self.theta_names)
         for name in ("theta_start", "theta_lower", "theta_upper"):
             if len(getattr(self, name)) != n:
@@ -89,9 +108,24 @@ class MotionFamily:
         if any(lo > hi for lo, hi in zip(self.theta_lower, self.theta_upper)):
             raise ValueError("MotionFamily: theta_lower must not exceed theta_upper")
 
+    @property
+    def graph_key(self) -> Hashable:
+        """What identifies the expressions of :attr:`evaluate` in a solver cache key.
+
+        Without ``structure`` it is the family itself: a cache entry keeps it
+        alive, so its callables cannot be freed and their identity reused.
+        """
+        return self if self.structure is None else self.structure
+
+    def data(self, u: np.ndarray) -> np.ndarray:
+        """``samples(u)`` on phase grid ``u`` (N,), ndarray (N, m); (N, 0) without ``samples``."""
+        if self.samples is None:
+            return np.zeros((len(u), 0))
+        return np.asarray(self.samples(u), dtype=float)
+
     def motion(self, u: np.ndarray, duration: float, theta=()) -> JointMotion:
         """Numeric motion on phase grid ``u`` (N,) for a given duration [s] and shape."""
-        q, qd, qdd, _ = self.evaluate(u, float(duration), np.asarray(theta, dtype=float))
+        q, qd, qdd, _ = self.evaluate(u, float(duration), np.asarray(theta, dtype=float), self.data(u))
         return JointMotion(float(duration) * np.asarray(u), np.column_stack(q), np.column_stack(qd),
                            np.column_stack(qdd), self.names)
 
@@ -107,19 +141,21 @@ def scaled_path(path: FunctionPath) -> MotionFamily:
     """Uniform time scaling of a geometric path: ``q(t) = p(s0 + (s1 - s0) t / T)``.
 
     The only design variable is the duration ``T``: ``qd = L p'/T`` and
-    ``qdd = L^2 p''/T^2`` with ``L = s1 - s0``.
+    ``qdd = L^2 p''/T^2`` with ``L = s1 - s0``. The samples ``(p, L p', L^2 p'')``
+    are the family's ``data``, so every path with the same joints shares one solver.
     """
     s0, s1 = path.path_interval
     span = float(s1 - s0)
+    n = path.dof
 
-    def evaluate(u, duration, theta):
+    def samples(u):
         q, qs, qss = path.samples(s0 + span * np.asarray(u, dtype=float))
-        cols = []
-        for k in range(path.dof):
-            cols.append((_column(q[:, k], duration), _column(span * qs[:, k], duration) / duration,
-                         _column(span**2 * qss[:, k], duration) / duration**2))
-        return [c[0] for c in cols], [c[1] for c in cols], [c[2] for c in cols], []
-    return MotionFamily(path.names, evaluate)
+        return np.hstack([q, span * qs, span**2 * qss])
+
+    def evaluate(u, duration, theta, data):
+        cols = [data[:, k] for k in range(3 * n)]
+        return cols[:n], [c / duration for c in cols[n:2 * n]], [c / duration**2 for c in cols[2 * n:]], []
+    return MotionFamily(path.names, evaluate, samples=samples, structure=("scaled path", n))
 
 
 @dataclass(frozen=True)
@@ -154,6 +190,128 @@ _IPOPT = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, "ipopt
           "ipopt.max_iter": 500}
 
 
+def _graph_drive(drive: Drive) -> Drive:
+    """The drive with infinite current and speed limits: the part of it a solver is built from.
+
+    The limits only bound constraints (numeric ``lbg``/``ubg``), so they stay
+    out of solver cache keys; building from this drive, not the case's,
+    keeps a builder from reading them.
+    """
+    return dataclasses.replace(drive, motor=dataclasses.replace(drive.motor, current_limit=math.inf,
+                                                                speed_limit=math.inf))
+
+
+def _force_parameters(forces: Sequence[PointForce]) -> tuple[tuple, np.ndarray]:
+    """Where constant external forces act (part of a solver key) and their components (solver parameters).
+
+    Returns
+    -------
+    where : tuple of (int, (float, float))
+        Body index and body-frame point [m] of each force.
+    values : ndarray (3 F,)
+        ``fx`` [N], ``fy`` [N], ``moment`` [N m] of each force.
+    """
+    where, values = [], []
+    for f in forces:
+        components = (f.fx, f.fy, f.moment)
+        if any(np.ndim(c) != 0 for c in components):
+            raise ValueError(f"external forces must have constant components, got {f}")
+        where.append((int(f.body), tuple(float(v) for v in f.point)))
+        values += [float(c) for c in components]
+    return tuple(where), np.array(values, dtype=float)
+
+
+def _symbolic_forces(where: tuple) -> tuple[list[PointForce], ca.SX]:
+    """Forces at ``where`` (:func:`_force_parameters`) whose components are the parameter vector returned."""
+    p = ca.SX.sym("force", 3 * len(where))
+    return [PointForce(body, point, p[3 * i], p[3 * i + 1], p[3 * i + 2])
+            for i, (body, point) in enumerate(where)], p
+
+
+class _TimingNLP(NamedTuple):
+    """A built timing NLP.
+
+    ``x_blocks`` / ``g_blocks``: ``(kind, drive index or None, size)`` in the
+    order of ``x`` and ``g``; each problem turns them into its own bounds
+    (:meth:`TimingProblem._bounds`).
+    """
+
+    solver: ca.Function
+    x_blocks: tuple
+    g_blocks: tuple
+    n_theta: int
+    has_z: bool
+
+
+def _timing_nlp(tree: PlanarTree, family: MotionFamily, drives: tuple, where: tuple, n_samples: int,
+                n_data: int, recuperation: bool, objective: str, eps_keys: tuple, free_shape: bool) -> _TimingNLP:
+    """Build the NLP of :class:`TimingProblem` from its structure (the arguments, its cache key).
+
+    Parameters ``p``: the epsilon bounds, the fixed shape (unless
+    ``free_shape``), the force components, the family's data (column-major).
+    """
+    u = np.linspace(0.0, 1.0, n_samples)
+    w_u = quadrature_weights(u)
+    n_theta = len(family.theta_names)
+    T = ca.SX.sym("T")
+    theta = ca.SX.sym("theta", n_theta)  # a variable with a free shape, else a parameter
+    data = ca.SX.sym("data", n_samples, n_data)
+    forces, force_p = _symbolic_forces(where)
+    q, qd, qdd, g_family = family.evaluate(u, T, theta, data)
+    tau = inverse_dynamics(tree, q, qd, qdd, forces).tau
+    w = ca.DM(w_u)
+    n = len(u)
+    needs = {objective, *eps_keys}
+    x_parts, x_blocks = [T], [("duration", None, 1)]
+    if free_shape:
+        x_parts.append(theta)
+        x_blocks.append(("theta", None, n_theta))
+    g, g_blocks = [], []
+    z = ca.SX.sym("z") if "peak_torque" in needs else None
+    if z is not None:
+        x_parts.append(z)
+        x_blocks.append(("nonnegative", None, 1))
+    total_power = 0.0
+    energy = 0.0
+    for j, d in enumerate(drives):
+        k = tree.index(d.joint)
+        tau_m = motor_torque(tau[k] / d.count, q[k], d.spring)
+        tau_drive, _, power = drive_signals(tau_m, qd[k], qdd[k], d.motor)
+        g += [tau_drive, qd[k]]
+        g_blocks += [("torque", j, n), ("speed", j, n)]
+        if z is not None:
+            g += [z - tau_drive, z + tau_drive]
+            g_blocks.append(("nonnegative", None, 2 * n))
+        total_power = total_power + d.count * power
+        if "energy" in needs:
+            if recuperation:
+                energy = energy + d.count * T * ca.dot(w, power)
+            else:
+                e = ca.SX.sym(f"e_{d.joint}", n)
+                x_parts.append(e)
+                x_blocks.append(("nonnegative", None, n))
+                g.append(e - power)
+                g_blocks.append(("nonnegative", None, n))
+                energy = energy + d.count * T * ca.dot(w, e)
+    for expr in g_family:
+        g.append(expr)
+        g_blocks.append(("nonpositive", None, expr.numel()))
+    values = {
+        "duration": T,
+        "peak_torque": z,
+        "rms_power": ca.sqrt(ca.dot(w, total_power**2) / float(np.sum(w_u))),
+        "energy": energy,
+    }
+    eps = ca.SX.sym("eps", len(eps_keys))
+    for i, name in enumerate(eps_keys):
+        g.append(values[name] - eps[i])
+        g_blocks.append(("nonpositive", None, 1))
+    params = [eps] + ([] if free_shape else [theta]) + [force_p, ca.vec(data)]
+    nlp = {"x": ca.vertcat(*x_parts), "f": values[objective], "g": ca.vertcat(*g), "p": ca.vertcat(*params)}
+    solver = ca.nlpsol(f"timing_{objective}", "ipopt", nlp, _IPOPT)
+    return _TimingNLP(solver, tuple(x_blocks), tuple(g_blocks), n_theta, z is not None)
+
+
 class TimingProblem:
     """Duration and shape of a motion family optimised against drive objectives (CasADi + Ipopt).
 
@@ -166,6 +324,15 @@ class TimingProblem:
     torque a bound ``z >= |tau_drive|``, the supplied energy one slack per
     drive and sample ``e >= max(P, 0)`` (unless ``recuperation``). The
     quadrature is the trapezoidal rule, weights ``T w_u``.
+
+    Each NLP is built once per worker thread (:func:`~exoopt.optimise.reuse.reuse`)
+    for its structure: the tree, the family's :attr:`~MotionFamily.graph_key`,
+    the drives without their limits (:func:`_graph_drive`: joints, counts,
+    springs, motor constants), where the forces act, ``N``, ``recuperation``,
+    the objective, the epsilon keys and whether the shape is free. A case's
+    other numbers are parameters (force components, the family's data, the
+    fixed shape, the epsilon bounds) or bounds (current and speed limits,
+    duration and shape bounds).
 
     Parameters
     ----------
@@ -195,10 +362,11 @@ class TimingProblem:
         self.tree, self.family, self.drives = tree, family, tuple(drives)
         self.idx = _check_drives(tree, self.drives)
         self.forces, self.recuperation = tuple(forces), bool(recuperation)
+        self._where, self._force_values = _force_parameters(self.forces)
         self.u = np.linspace(0.0, 1.0, int(n_samples))
         self.w_u = quadrature_weights(self.u)
+        self._data = family.data(self.u)
         self.duration_bounds = (lo, hi)
-        self._cache: dict = {}
 
     def evaluate(self, duration: float, theta: Mapping[str, float] | Sequence[float] | None = None) -> dict:
         """:func:`motion_metrics` of the family at a duration [s] and shape (numpy)."""
@@ -219,79 +387,32 @@ class TimingProblem:
             raise ValueError(f"theta must have {len(names)} values {names}, got shape {theta.shape}")
         return theta
 
-    def _build(self, objective: str, eps_keys: tuple, free_shape: bool):
-        key = (objective, eps_keys, free_shape)
-        if key in self._cache:
-            return self._cache[key]
-        n_theta = len(self.family.theta_names)
-        T = ca.SX.sym("T")
-        theta = ca.SX.sym("theta", n_theta) if free_shape else ca.SX.sym("theta_fixed", n_theta)
-        q, qd, qdd, g_family = self.family.evaluate(self.u, T, theta)
-        tau = inverse_dynamics(self.tree, q, qd, qdd, self.forces).tau
-        w = ca.DM(self.w_u)
-        n = len(self.u)
-        needs = {objective, *eps_keys}
-        x_parts, lbx, ubx = [T], [self.duration_bounds[0]], [self.duration_bounds[1]]
-        if free_shape:
-            x_parts.append(theta)
-            lbx += list(self.family.theta_lower)
-            ubx += list(self.family.theta_upper)
-        g, lbg, ubg = [], [], []
-        z = ca.SX.sym("z") if "peak_torque" in needs else None
-        if z is not None:
-            x_parts.append(z)
-            lbx.append(0.0)
-            ubx.append(ca.inf)
-        total_power = 0.0
-        energy = 0.0
-        for d, k in zip(self.drives, self.idx):
-            tau_m = motor_torque(tau[k] / d.count, q[k], d.spring)
-            tau_drive, _, power = drive_signals(tau_m, qd[k], qdd[k], d.motor)
-            g.append(tau_drive)
-            lbg += [-d.torque_limit] * n
-            ubg += [d.torque_limit] * n
-            g.append(qd[k])
-            lbg += [-d.motor.speed_limit] * n
-            ubg += [d.motor.speed_limit] * n
-            if z is not None:
-                g += [z - tau_drive, z + tau_drive]
-                lbg += [0.0] * 2 * n
-                ubg += [ca.inf] * 2 * n
-            total_power = total_power + d.count * power
-            if "energy" in needs:
-                if self.recuperation:
-                    energy = energy + d.count * T * ca.dot(w, power)
-                else:
-                    e = ca.SX.sym(f"e_{d.joint}", n)
-                    x_parts.append(e)
-                    lbx += [0.0] * n
-                    ubx += [ca.inf] * n
-                    g.append(e - power)
-                    lbg += [0.0] * n
-                    ubg += [ca.inf] * n
-                    energy = energy + d.count * T * ca.dot(w, e)
-        for expr in g_family:
-            g.append(expr)
-            lbg += [-ca.inf] * expr.numel()
-            ubg += [0.0] * expr.numel()
-        values = {
-            "duration": T,
-            "peak_torque": z,
-            "rms_power": ca.sqrt(ca.dot(w, total_power**2) / float(np.sum(self.w_u))),
-            "energy": energy,
-        }
-        p = ca.SX.sym("p", len(eps_keys))
-        for i, name in enumerate(eps_keys):
-            g.append(values[name] - p[i])
-            lbg.append(-ca.inf)
-            ubg.append(0.0)
-        params = ca.vertcat(p, theta) if not free_shape else p
-        nlp = {"x": ca.vertcat(*x_parts), "f": values[objective], "g": ca.vertcat(*g), "p": params}
-        solver = ca.nlpsol(f"timing_{objective}", "ipopt", nlp, _IPOPT)
-        built = (solver, np.array(lbx, dtype=float), np.array(ubx, dtype=float), np.array(lbg, dtype=float),
-                 np.array(ubg, dtype=float), n_theta, z is not None)
-        self._cache[key] = built
-        return built
+    def _nlp(self, objective: str, eps_keys: tuple, free_shape: bool) -> _TimingNLP:
+        """The NLP of this problem's structure, built on the worker thread's first use."""
+        drives = tuple(_graph_drive(d) for d in self.drives)
+        layout = (self._where, len(self.u), self._data.shape[1], self.recuperation, objective, eps_keys, free_shape)
+        key = (self.tree, self.family.graph_key, drives, *layout)
+        return reuse("casadi timing", key, lambda: _timing_nlp(self.tree, self.family, drives, *layout))
+
+    def _bounds(self, blocks: tuple) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of ``x`` or ``g`` from this problem's numbers, block by block."""
+        lower, upper = [], []
+        for kind, j, size in blocks:
+            if kind == "duration":
+                lo, hi = self.duration_bounds
+            elif kind == "theta":
+                lo, hi = np.asarray(self.family.theta_lower, float), np.asarray(self.family.theta_upper, float)
+            elif kind == "torque":
+                lo, hi = -self.drives[j].torque_limit, self.drives[j].torque_limit
+            elif kind == "speed":
+                lo, hi = -self.drives[j].motor.speed_limit, self.drives[j].motor.speed_limit
+            elif kind == "nonnegative":
+                lo, hi = 0.0, ca.inf
+            else:  # "nonpositive"
+                lo, hi = -ca.inf, 0.0
+            lower.append(np.broadcast_to(lo, (size,)))
+            upper.append(np.broadcast_to(hi, (size,)))
+        return np.concatenate(lower), np.concatenate(upper)
 
     def solve(self, objective: str, duration: float | None = None, eps: Mapping[str, float] | None = None,
               free_shape: bool = True, start: TimingDesign | None = None,
@@ -329,8 +450,10 @@ class TimingProblem:
         if duration is not None and not self.duration_bounds[0] <= duration <= self.duration_bounds[1]:
             raise ValueError(f"duration {duration} s outside duration_bounds {self.duration_bounds}")
         keys = tuple(sorted(eps))
-        solver, lbx, ubx, lbg, ubg, n_theta, has_z = self._build(objective, keys, free_shape)
-        lbx, ubx = lbx.copy(), ubx.copy()
+        nlp = self._nlp(objective, keys, free_shape)
+        n_theta = nlp.n_theta
+        lbx, ubx = self._bounds(nlp.x_blocks)
+        lbg, ubg = self._bounds(nlp.g_blocks)
         if duration is not None:
             lbx[0] = ubx[0] = float(duration)
         th = self._theta(start.theta if start is not None else theta)
@@ -343,18 +466,17 @@ class TimingProblem:
         # slacks start feasible: the peak-torque bound and the energy slacks of the start motion
         series = _drive_series(self.tree, self.family.motion(self.u, t0, th), self.drives, self.forces)
         pos = 1 + (n_theta if free_shape else 0)
-        if has_z:
+        if nlp.has_z:
             x0[pos] = max(peak_abs(row[2]) for row in series)
             pos += 1
         if len(x0) > pos:
             x0[pos:] = np.concatenate([np.maximum(row[4], 0.0) for row in series])
-        p = np.array([eps[k] for k in keys], dtype=float)
-        if not free_shape:
-            p = np.concatenate([p, th])
+        p = np.concatenate([[eps[k] for k in keys], [] if free_shape else th, self._force_values,
+                            self._data.ravel(order="F")])
         tic = time.perf_counter()
-        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+        sol = nlp.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         seconds = time.perf_counter() - tic
-        status = st.from_ipopt(solver.stats()["return_status"])
+        status = st.from_ipopt(nlp.solver.stats()["return_status"])
         x = np.asarray(sol["x"]).ravel()
         th_sol = x[1:1 + n_theta] if free_shape else th
         names = self.family.theta_names
@@ -494,7 +616,7 @@ def sit_to_stand_family(model: TriplePendulum, params: SigmoidParams, window: fl
         s1 = sigmoid(duration, 1.0, rate, centre)[0]
         return amplitude / (s0 - s1), -amplitude * s1 / (s0 - s1)
 
-    def evaluate(u, duration, theta):
+    def evaluate(u, duration, theta, data):
         steep, offset = theta[0], theta[1]
         symbolic = isinstance(duration, (ca.SX, ca.MX))
         t = _column(u, duration) * duration if symbolic else np.asarray(u) * duration
@@ -515,5 +637,8 @@ def sit_to_stand_family(model: TriplePendulum, params: SigmoidParams, window: fl
         reach = [(model.total_mass * x_cog) ** 2 - reach_margin * (a * a + b * b)]
         return [q1, q2, q3], [qd1, qd2, qd3], [qdd1, qdd2, qdd3], reach
 
+    # everything evaluate builds in; the bounds only bound the NLP
+    structure = ("sit_to_stand_family", model, params, float(window), float(x_cog), float(reach_margin))
     return MotionFamily(JOINTS, evaluate, ("steepness", "hip_offset"), (1.0, 0.0),
-                        (steepness_bounds[0], offset_bounds[0]), (steepness_bounds[1], offset_bounds[1]))
+                        (steepness_bounds[0], offset_bounds[0]), (steepness_bounds[1], offset_bounds[1]),
+                        structure=structure)

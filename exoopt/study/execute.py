@@ -57,7 +57,13 @@ class Outcome:
 
 @contextmanager
 def _time_limit(seconds: float | None):
-    """Raise CaseTimeout after ``seconds`` (SIGALRM: only in a process's main thread)."""
+    """Raise CaseTimeout after ``seconds`` [s] of the case.
+
+    Enforced by ``SIGALRM``, which only a process's main thread receives: the
+    serial and process-pool executors. In any other thread (Dask workers run
+    cases in threads) this does nothing; the Dask executor enforces the limit
+    from the client instead (:func:`~exoopt.study.executors.run_dask`).
+    """
     if not seconds or threading.current_thread() is not threading.main_thread():
         yield
         return

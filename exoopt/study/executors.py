@@ -8,8 +8,12 @@ own from its own config (and seed).
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
+import queue
 import shutil
+import time
+import uuid
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -17,6 +21,10 @@ from concurrent.futures.process import BrokenProcessPool
 from .execute import Job, Outcome, execute_case, failed_outcome
 
 MAX_ATTEMPTS = 2  # a case running when its worker died is retried once, alone
+POLL_S = 0.5  # how often the Dask executor checks running cases against their time limit [s]
+# Dask event topic on which cases announce their start; one for all runs (keys tell them apart),
+# as the scheduler keeps a bounded log per topic for as long as it lives
+START_TOPIC = "exoopt-case-start"
 
 
 def run_serial(jobs: list[Job]) -> Iterator[Outcome]:
@@ -73,24 +81,158 @@ def run_dask(jobs: list[Job], address: str | None, workers: int) -> Iterator[Out
 
     ``address``: scheduler address of an existing cluster; ``None`` starts a
     ``LocalCluster`` of ``workers`` single-threaded worker processes. A task
-    whose worker dies is retried once by Dask (``allowed-failures``), then
-    recorded as failed.
+    whose worker dies is retried once by Dask (``allowed-failures``, set for the
+    ``LocalCluster`` started here; an existing cluster keeps its own setting),
+    then recorded as failed.
+
+    The per-case time limit (``Job.timeout`` [s]) is enforced here, by the
+    client: Dask runs cases in worker threads, which ``SIGALRM`` cannot reach.
+    Each case announces its start; one still running ``timeout`` s later
+    (checked every ``POLL_S`` s) is cancelled and recorded as ``"timeout"``,
+    and its worker is restarted by its nanny to stop the computation. Cases
+    that the restart killed as bystanders (queued or running on that worker)
+    are run again, not failed; the limit counts from a case's latest start, so
+    a case retried after its worker died is timed from the retry. A worker without a nanny cannot be restarted
+    (Dask would shut it down for good): the case is recorded as timed out all
+    the same, the reason says so, and its computation runs on, unused.
     """
     import dask
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, LocalCluster
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1}):
+    # lost-worker-timeout: 15 s after a worker leaves, a LocalCluster in this process closes its nanny
+    # for good unless a worker of that name is back; a worker restarted again within those 15 s can be
+    # caught mid-restart, so back-to-back timeouts would shrink the cluster. A day outlasts a study.
+    with dask.config.set({"distributed.scheduler.allowed-failures": MAX_ATTEMPTS - 1,
+                          "distributed.deploy.lost-worker-timeout": "24h"}):
         cluster = None if address else LocalCluster(n_workers=workers, threads_per_worker=1,
                                                     processes=True, dashboard_address=None)
         try:
             with Client(address or cluster) as client:
-                futures = {client.submit(execute_case, job, pure=False, key=f"exoopt-{job.case_id}"): job
-                           for job in jobs}
-                for f in as_completed(futures):
-                    try:
-                        yield f.result()
-                    except Exception as e:  # noqa: BLE001 - KilledWorker and friends
-                        yield failed_outcome(futures[f], "failed", f"dask: {type(e).__name__}: {e}")
+                yield from _DaskRun(client).run(jobs)
         finally:
             if cluster is not None:
                 cluster.close()
+
+
+def _announce_and_execute(job: Job) -> Outcome:
+    """Run one case on a Dask worker, first telling the client that it started, and where."""
+    from distributed import get_worker
+
+    worker = get_worker()
+    worker.log_event(START_TOPIC, {"key": worker.get_current_task(), "address": worker.address,
+                                   "worker_id": worker.id})
+    return execute_case(job)
+
+
+class _DaskRun:
+    """The jobs of one study on a Dask client, watched against their time limits."""
+
+    def __init__(self, client):
+        self.client = client
+        self.run_id = uuid.uuid4().hex[:8]
+        self.submissions = itertools.count()
+        self.futures: dict = {}  # unfinished future -> its job
+        self.finished: queue.SimpleQueue = queue.SimpleQueue()  # futures as they finish, err or are cancelled
+        # task key -> (client time.monotonic() when its start was heard [s], worker address, worker id)
+        self.started: dict[str, tuple[float, str, str]] = {}
+        self.restarted: set[str] = set()  # ids of the worker processes restarted to stop a case
+        self.lapsed: set[tuple[float, str, str]] = set()  # starts on workers that died during the case
+
+    def run(self, jobs: list[Job]) -> Iterator[Outcome]:
+        """Submit the jobs; yield an outcome per job as it finishes or times out."""
+        self.client.subscribe_topic(START_TOPIC, self._heard_start)
+        try:
+            for job in jobs:
+                self._submit(job)
+            poll = POLL_S if any(job.timeout for job in jobs) else None
+            while self.futures:
+                try:
+                    future = self.finished.get(timeout=poll)
+                except queue.Empty:
+                    future = None
+                if future in self.futures:
+                    yield from self._collect(future)
+                yield from self._time_out(self._overdue())
+        finally:
+            self.client.unsubscribe_topic(START_TOPIC)
+
+    def _submit(self, job: Job) -> None:
+        # keys unique to this run and submission: Dask gives a key's existing result to whoever asks
+        key = f"exoopt-{job.case_id}-{self.run_id}-{next(self.submissions)}"
+        future = self.client.submit(_announce_and_execute, job, key=key, pure=False)
+        future.add_done_callback(self.finished.put)
+        self.futures[future] = job
+
+    def _heard_start(self, event: tuple[float, dict]) -> None:
+        # the latest start wins: Dask runs a task again, under the same key, when its worker died
+        _, msg = event
+        self.started[msg["key"]] = (time.monotonic(), msg["address"], msg["worker_id"])
+
+    def _collect(self, future) -> Iterator[Outcome]:
+        """Yield the outcome of a finished future, or submit its job again if our restart killed it."""
+        from distributed import KilledWorker
+
+        job = self.futures.pop(future)
+        try:
+            yield future.result()
+        except KilledWorker as e:
+            if e.last_worker.server_id not in self.restarted:
+                yield failed_outcome(job, "failed", f"dask: {type(e).__name__}: {e}")
+            else:  # a bystander of a timed-out case: the restart, not this case, killed its worker
+                self._submit(job)
+        except Exception as e:  # noqa: BLE001 - a task Dask could not run is a failed case, not a crash
+            yield failed_outcome(job, "failed", f"dask: {type(e).__name__}: {e}")
+
+    def _overdue(self) -> dict:
+        """The unfinished futures whose case has run longer than its time limit -> that start."""
+        now = time.monotonic()
+        starts = {f: self.started.get(f.key) for f, job in self.futures.items() if job.timeout and not f.done()}
+        return {f: start for f, start in starts.items()
+                if start and start not in self.lapsed and now - start[0] > self.futures[f].timeout}
+
+    def _time_out(self, overdue: dict) -> Iterator[Outcome]:
+        """Cancel the overdue futures, stop their computations, yield their timeout outcomes."""
+        if not overdue:
+            return
+        now = time.monotonic()
+        info = self.client.scheduler_info()["workers"]
+        # a case whose worker has died since it started is not running: Dask runs it again, timed anew
+        self.lapsed.update(start for start in overdue.values() if start[1] not in info)
+        overdue = {f: start for f, start in overdue.items() if start not in self.lapsed}
+        if not overdue:
+            return
+        self.client.cancel(list(overdue))
+        notes = self._restart({address: worker_id for _, address, worker_id in overdue.values()}, info)
+        for f, (t0, address, _) in overdue.items():
+            job = self.futures.pop(f)
+            reason = f"case exceeded its time limit of {job.timeout:g} s{notes.get(address, '')}"
+            yield failed_outcome(job, "timeout", reason, now - t0)
+
+    def _restart(self, workers: dict[str, str], info: dict) -> dict[str, str]:
+        """Restart the workers through their nannies.
+
+        Blocks until they are back: about 6 s on a 2-core machine, as a nanny gives
+        a busy worker 4 s to close before it kills the process.
+
+        Parameters
+        ----------
+        workers : dict
+            Address -> worker id of the workers running the cases to stop.
+        info : dict
+            ``Client.scheduler_info()["workers"]``.
+
+        Returns
+        -------
+        dict
+            Worker address -> what the timeout reason adds about it (nothing if restarted).
+        """
+        notes = {a: f" (not stopped: worker {a} has no nanny)" for a in workers if not info[a].get("nanny")}
+        nannied = sorted(workers.keys() - notes.keys())
+        if nannied:
+            self.restarted.update(workers[a] for a in nannied)
+            try:
+                status = self.client.restart_workers(nannied, raise_for_error=False)
+            except Exception as e:  # noqa: BLE001 - e.g. a worker left meanwhile; the study goes on
+                status = dict.fromkeys(nannied, f"{type(e).__name__}: {e}")
+            notes |= {a: f" (worker restart: {s})" for a, s in status.items() if s != "OK"}
+        return notes

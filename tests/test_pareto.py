@@ -201,3 +201,7 @@ def test_knee_point_by_hand():
         knee_point(pd.DataFrame({"a": [1.0, 1.0], "b": [2.0, 2.0]}), ["a", "b"])
     with pytest.raises(ValueError, match="not in the table"):
         knee_point(df, ["a", "zzz"])
+    # only the extremes and a design on their line: no knee, rather than whichever rounds highest
+    on_line = pd.DataFrame({"a": [0.0, 0.25, 1.0], "b": [1.0, 0.75, 0.0]})
+    with pytest.raises(ValueError, match="beyond the plane"):
+        knee_point(on_line, ["a", "b"])

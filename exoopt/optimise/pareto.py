@@ -161,6 +161,10 @@ def non_dominated(df: pd.DataFrame, objective_columns: Sequence[str]) -> np.ndar
     return mask
 
 
+KNEE_TOL = 1e-9
+"""Smallest normalised distance from the plane of the extremes that makes a knee."""
+
+
 def knee_point(df: pd.DataFrame, objective_columns: Sequence[str]):
     """Index label of the knee of a Pareto front.
 
@@ -169,7 +173,9 @@ def knee_point(df: pd.DataFrame, objective_columns: Sequence[str]):
     span a line (two objectives) or hyperplane; the knee is the row farthest
     from it on the side of the ideal point (all objectives at their minima),
     i.e. the design whose trade-off deviates most from the linear
-    interpolation between the extremes.
+    interpolation between the extremes.  If no design lies farther than
+    :data:`KNEE_TOL` on that side (e.g. the front is only its extremes), there
+    is no knee.
 
     Parameters
     ----------
@@ -179,6 +185,12 @@ def knee_point(df: pd.DataFrame, objective_columns: Sequence[str]):
     Returns
     -------
     index label of ``df``
+
+    Raises
+    ------
+    ValueError
+        On a degenerate front: an objective constant, extremes that do not
+        span a hyperplane, or no design beyond it.
     """
     if len(objective_columns) < 2:
         raise ValueError("a knee needs at least two objectives")
@@ -194,6 +206,9 @@ def knee_point(df: pd.DataFrame, objective_columns: Sequence[str]):
     except np.linalg.LinAlgError:
         raise ValueError("degenerate front: the extreme points do not span a hyperplane") from None
     distance = (1.0 - z @ normal) / np.linalg.norm(normal)
+    if distance.max() <= KNEE_TOL:
+        # every design on the plane or beyond it: a tie the last bits would settle
+        raise ValueError("degenerate front: no design lies beyond the plane of the extremes")
     return df.index[mask][int(np.argmax(distance))]
 
 

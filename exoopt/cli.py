@@ -10,8 +10,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from .study.config import ConfigError, load_study
-
 
 def _positive(kind):
     def parse(text: str):
@@ -42,6 +40,12 @@ def main(argv: list[str] | None = None) -> int:
     rep = sub.add_parser("report", help="write report.md/.html, plots/ and tables/ of a results folder")
     rep.add_argument("results_dir")
     args = parser.parse_args(argv)
+    if args.command == "run" and args.workers != 1 and not args.dask:
+        from .study import fork
+
+        fork.start()  # the workers' fork server imports exoopt while this process does
+    from .study.config import ConfigError, load_study
+
     try:
         if args.command == "report":
             from .report import build_report

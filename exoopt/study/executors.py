@@ -9,15 +9,15 @@ own from its own config (and seed).
 from __future__ import annotations
 
 import itertools
-import multiprocessing
 import queue
 import shutil
 import time
 import uuid
 from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
+from . import fork
 from .execute import Job, Outcome, execute_case, failed_outcome
 
 MAX_ATTEMPTS = 2  # a case running when its worker died is retried once, alone
@@ -43,9 +43,7 @@ def run_pool(jobs: list[Job], workers: int) -> Iterator[Outcome]:
     again is recorded as failed without taking an innocent neighbour with it.
     Cases that were only queued go back to the shared pool.
     """
-    ctx = multiprocessing.get_context("forkserver")
-    # the fork server imports exoopt (casadi, cvxpy, ...) once; workers fork from it ready to run
-    ctx.set_forkserver_preload(["exoopt.study.execute"])
+    ctx = fork.context()
     pending = list(jobs)
     while pending:
         unfinished = yield from _pool_round(pending, workers, ctx)
@@ -65,14 +63,11 @@ def _pool_round(jobs: list[Job], workers: int, ctx):
     unfinished = []
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         futures = {pool.submit(execute_case, job): job for job in jobs}
-        remaining = set(futures)
-        while remaining:
-            done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
-            for f in done:
-                try:
-                    yield f.result()
-                except BrokenProcessPool:
-                    unfinished.append(futures[f])
+        for f in as_completed(futures):
+            try:
+                yield f.result()
+            except BrokenProcessPool:
+                unfinished.append(futures[f])
     return unfinished
 
 
@@ -145,6 +140,7 @@ class _DaskRun:
             for job in jobs:
                 self._submit(job)
             poll = POLL_S if any(job.timeout for job in jobs) else None
+            next_check = time.monotonic()
             while self.futures:
                 try:
                     future = self.finished.get(timeout=poll)
@@ -152,14 +148,18 @@ class _DaskRun:
                     future = None
                 if future in self.futures:
                     yield from self._collect(future)
-                yield from self._time_out(self._overdue())
+                if poll is not None and time.monotonic() >= next_check:  # every POLL_S, not every case
+                    yield from self._time_out(self._overdue())
+                    next_check = time.monotonic() + POLL_S
         finally:
             self.client.unsubscribe_topic(START_TOPIC)
 
     def _submit(self, job: Job) -> None:
         # keys unique to this run and submission: Dask gives a key's existing result to whoever asks
         key = f"exoopt-{job.case_id}-{self.run_id}-{next(self.submissions)}"
-        future = self.client.submit(_announce_and_execute, job, key=key, pure=False)
+        # only a case with a time limit announces its start: two more messages per task otherwise for nothing
+        task = _announce_and_execute if job.timeout else execute_case
+        future = self.client.submit(task, job, key=key, pure=False)
         future.add_done_callback(self.finished.put)
         self.futures[future] = job
 

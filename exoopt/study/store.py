@@ -47,7 +47,8 @@ def write_case(out: Path, case_id: str, record: dict, profile: pd.DataFrame | No
     JSON record that marks the case done."""
     if profile is not None:
         write_profile(out / "profiles", case_id, profile)
-    atomic_write_text(out / "cases" / f"{case_id}.json", json.dumps(record, indent=1, default=float))
+    # no indent: json's C encoder serves only compact output, and the parent writes every case
+    atomic_write_text(out / "cases" / f"{case_id}.json", json.dumps(record, default=float))
 
 
 def finished_cases(out: Path, config_hash: str) -> dict[str, dict]:

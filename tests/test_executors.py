@@ -123,3 +123,22 @@ def test_a_worker_that_dies_is_retried_once_then_recorded(tmp_path):
     assert outcomes["killer"]["status"] == "failed"
     assert "worker process died" in outcomes["killer"]["reason"]
     assert "2 attempts" in outcomes["killer"]["reason"]
+
+
+def test_a_worker_builds_each_solver_problem_once_not_once_per_case(tmp_path):
+    """Serial run (this process is the worker): the six cases share their compiled problems."""
+    from exoopt.optimise import reuse
+    from exoopt.study.config import load_study
+    from exoopt.study.tasks import TASKS
+
+    _, cases = load_study(write_config(tmp_path))
+    per_case = 0
+    for _, case in cases:  # each case alone, as if every case were built afresh
+        reuse.clear()
+        TASKS[case.task.kind][1](case)
+        per_case += sum(reuse.build_counts().values())
+    reuse.clear()
+    run_study(write_config(tmp_path), tmp_path / "r", quiet=True, workers=1)
+    shared = sum(reuse.build_counts().values())
+    # the 0.19 / 0.31 / 0.42 m/s motions differ only in numbers: two of every three cases build nothing
+    assert shared * 3 <= per_case, (shared, per_case)

@@ -527,7 +527,7 @@ class SpringProblem:
 
         :func:`extreme_samples` of ``(phi, drive torque at k = s = 0)``, each
         padded by repeating its last sample to a power-of-two length (at least
-        8), so that motions of similar shape have problems of the same size.
+        32), so that motions of similar shape have problems of the same size.
         """
         self._data()
         return self._cache["rows"]
@@ -664,8 +664,8 @@ class SpringProblem:
 
 
 def _padded(index: np.ndarray) -> np.ndarray:
-    """``index`` padded with its last entry to a power-of-two length (at least 8)."""
-    size = max(8, 1 << (len(index) - 1).bit_length())
+    """``index`` padded with its last entry to a power-of-two length (at least 32)."""
+    size = max(32, 1 << (len(index) - 1).bit_length())
     return np.concatenate([index, np.full(size - len(index), index[-1])])
 
 

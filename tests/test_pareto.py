@@ -11,7 +11,7 @@ from exoopt.metrics import motor_metrics
 from exoopt.optimise import nlp
 from exoopt.optimise import status as st
 from exoopt.optimise.convex import SpringDesign, SpringProblem
-from exoopt.optimise.pareto import design_table, epsilon_front, knee_point, non_dominated
+from exoopt.optimise.pareto import DOMINANCE_RTOL, design_table, epsilon_front, knee_point, non_dominated
 
 from spring_cases import FAST, SLOW, spring_torque_gap, zoomed_grid_minimum
 
@@ -189,6 +189,19 @@ def test_non_dominated_by_hand():
     # (2, 3) is dominated by (2, 2); NaN rows are never on the front; the
     # duplicate (1, 3) rows do not dominate each other
     np.testing.assert_array_equal(non_dominated(df, ["a", "b"]), [True, True, True, False, False, True])
+
+
+def test_solver_noise_neither_dominates_nor_is_dominated():
+    """Two solves of one design differ in the last digits: both stay on the front. A design
+    that ties another within the noise in one objective and is clearly worse in the other is
+    dominated (the single-objective optimum beside the front's end point, 2e-6 J apart)."""
+    rel = 0.1 * DOMINANCE_RTOL
+    df = pd.DataFrame({"peak": [14.964876, 14.964876 * (1 + rel), 14.983845, 13.08],
+                       "energy": [1.909661, 1.909661 * (1 - rel), 1.909659, 2.06]})
+    np.testing.assert_array_equal(non_dominated(df, ["peak", "energy"]), [True, True, False, True])
+    # beyond the tolerance the comparison is exact again
+    df.loc[1, "peak"] = 14.964876 * (1 + 10 * DOMINANCE_RTOL)
+    np.testing.assert_array_equal(non_dominated(df, ["peak", "energy"]), [True, False, False, True])
 
 
 def test_knee_point_by_hand():

@@ -133,12 +133,20 @@ def design_table(problem: SpringProblem, designs: Sequence[SpringDesign]) -> pd.
     return pd.DataFrame(rows)
 
 
+DOMINANCE_RTOL = 1e-5
+"""Objective differences below this fraction of the larger value count as ties in dominance:
+solver noise (tolerances 1e-6 to 1e-10, epsilon bounds relaxed by 1e-6), not a better design."""
+
+
 def non_dominated(df: pd.DataFrame, objective_columns: Sequence[str]) -> np.ndarray:
     """Mask of rows not dominated by any other row (all objectives minimised).
 
-    Row ``a`` dominates row ``b`` if ``a <= b`` in every objective and
-    ``a < b`` in at least one.  Rows with a NaN objective are never on the
-    front and never dominate.
+    Row ``a`` dominates row ``b`` if ``a`` is no worse than ``b`` in every
+    objective and better in at least one, where differences within
+    :data:`DOMINANCE_RTOL` of the larger magnitude count as equal: a design
+    that solver noise alone makes better or worse neither dominates nor is
+    dominated.  Rows with a NaN objective are never on the front and never
+    dominate.
 
     Parameters
     ----------
@@ -152,10 +160,11 @@ def non_dominated(df: pd.DataFrame, objective_columns: Sequence[str]) -> np.ndar
     """
     values = _objective_values(df, objective_columns)
     valid = ~np.isnan(values).any(axis=1)
-    v = values[valid]
-    le = (v[:, None, :] <= v[None, :, :]).all(axis=2)  # le[a, b]: a <= b everywhere
-    lt = (v[:, None, :] < v[None, :, :]).any(axis=2)
-    dominated = (le & lt).any(axis=0)
+    a, b = values[valid][:, None, :], values[valid][None, :, :]
+    tol = DOMINANCE_RTOL * np.maximum(np.abs(a), np.abs(b))
+    no_worse = (a <= b + tol).all(axis=2)  # [a, b]: a no worse than b anywhere
+    better = (a < b - tol).any(axis=2)
+    dominated = (no_worse & better).any(axis=0)
     mask = np.zeros(len(df), dtype=bool)
     mask[np.flatnonzero(valid)[~dominated]] = True
     return mask

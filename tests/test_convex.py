@@ -258,8 +258,8 @@ def _designs(problem):
 
 def test_compiled_problems_are_shared_by_motions_of_one_structure_and_forget_them():
     """A second motion with the same sizes reuses every compiled problem (no build), and
-    the results depend only on the motion: solving A, then B, then A again gives A's
-    results exactly (==), as fresh builds do. Motions of another sample count build anew."""
+    the results depend only on the motion: solving A, then B, then A's problem again gives
+    A's results exactly (==), as fresh builds do. Motions of another sample count build anew."""
     slow_like = gait(period=1.7, name="other")  # same sample count as SLOW, other numbers
     reuse.clear()
     fresh_a = _designs(SpringProblem([SLOW], SEED001_DRIVE))
@@ -267,9 +267,10 @@ def test_compiled_problems_are_shared_by_motions_of_one_structure_and_forget_the
     fresh_b = _designs(SpringProblem([slow_like], SEED001_DRIVE))
     builds = reuse.build_counts()
     reuse.clear()
-    a = _designs(SpringProblem([SLOW], SEED001_DRIVE))
+    problem_a = SpringProblem([SLOW], SEED001_DRIVE)
+    a = _designs(problem_a)
     b = _designs(SpringProblem([slow_like], SEED001_DRIVE))
-    again = _designs(SpringProblem([SLOW], SEED001_DRIVE))
+    again = _designs(problem_a)  # the same problem after B: its data reloaded, its solves cold
     assert reuse.build_counts() == builds  # B and the second A built nothing
     # repr: exact floats, and NaN (balance point of a zero rate) equal to itself
     assert repr(a) == repr(fresh_a) == repr(again) and repr(b) == repr(fresh_b)

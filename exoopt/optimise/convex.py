@@ -215,6 +215,9 @@ class _Compiled:
     params: dict
     solver: str
     mean_square: bool
+    # [token of the SpringProblem whose data the parameters hold]; a token, not the problem's
+    # id, which a later problem could reuse
+    owner: list = field(default_factory=lambda: [None])
 
 
 @dataclass(frozen=True)
@@ -458,25 +461,27 @@ class SpringProblem:
     def _compiled(self, objective: str, eps_keys: tuple, fixed_rate: bool) -> tuple[_Compiled, bool]:
         """The compiled problem of this structure, loaded with this problem's data.
 
-        Returns the problem and whether this :class:`SpringProblem` used it
-        before (the first solve of every problem starts cold, so results do not
-        depend on the cases a worker solved earlier).
+        Returns the problem and whether its last solve was this
+        :class:`SpringProblem`'s (only then may the solver start warm: the first
+        solve after another problem's starts cold, so results do not depend on
+        what a worker solved before).
         """
         data = self._data()
         key = (objective, eps_keys, fixed_rate, self.max_spring_torque is not None, self._limits_current,
                self.combine, self.case_weights, tuple((d["w"].size, d["up_phi"].size, d["lo_phi"].size)
                                                        for d in data))
         compiled = reuse("cvxpy spring problem", key, lambda: self._build(objective, eps_keys, fixed_rate))
+        token = self._cache.setdefault("token", object())
+        if compiled.owner[0] is token:
+            return compiled, True
         for name, value in self._scalars().items():
             if name in compiled.params:
                 compiled.params[name].value = value
         for i, d in enumerate(data):
             for name, value in d.items():
                 compiled.params[f"{name}:{i}"].value = value
-        used = self._cache.setdefault("cvxpy used", set())
-        warm = key in used
-        used.add(key)
-        return compiled, warm
+        compiled.owner[0] = token
+        return compiled, False
 
     @property
     def _limits_current(self) -> bool:

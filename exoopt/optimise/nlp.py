@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 
@@ -49,6 +49,7 @@ class _Compiled:
     rate: ca.MX | None
     named: dict
     params: dict
+    owner: list = field(default_factory=lambda: [None])  # [token of the problem whose data are set]
 
 
 def convex_starts(problem: SpringProblem, eps: Mapping | None = None, rate: float | None = None):
@@ -188,6 +189,9 @@ def _compiled(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rat
            problem.enforce_current_limit, problem.combine, problem.case_weights,
            tuple((c.t.size, up.size, lo.size) for c, (up, lo) in zip(problem.cases, rows)))
     compiled = reuse("ipopt spring problem", key, lambda: _build(problem, objective, eps_keys, fixed_rate))
+    token = problem._cache.setdefault("token", object())
+    if compiled.owner[0] is token:
+        return compiled
     opti, p = compiled.opti, compiled.params
     phi_min, phi_max = problem.phi_range
     scalars = {"k_min": problem.k_bounds[0], "k_max": problem.k_bounds[1], "phi_min": phi_min,
@@ -203,6 +207,7 @@ def _compiled(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rat
             opti.set_value(p[f"{name}_up:{i}"], value[up])
             opti.set_value(p[f"{name}_lo:{i}"], value[lo])
         opti.set_value(p[f"weights:{i}"], case.weights)
+    compiled.owner[0] = token
     return compiled
 
 

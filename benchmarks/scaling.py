@@ -73,10 +73,13 @@ def _reuse_row(cfg: Path, n: int, what: str) -> dict:
             TASKS[study.task.kind][1](study)
         return time.perf_counter() - t0
 
-    rebuilt, reused = run_all(True), run_all(False)
+    # the rebuilt runs before and after: neither side has the warmer caches
+    first, reused = run_all(True), run_all(False)
+    builds = reuse.build_counts()
+    rebuilt = min(first, run_all(True))
     return {"name": f"{n} {what} in one process, solver problems built once per worker",
             "seconds": reused, "baseline": "problems built for every case", "baseline_seconds": rebuilt,
-            "note": f"builds {reuse.build_counts()} for {n} cases"}
+            "note": f"builds {builds} for {n} cases"}
 
 
 def bench() -> list[dict]:

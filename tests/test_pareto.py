@@ -199,6 +199,11 @@ def test_solver_noise_neither_dominates_nor_is_dominated():
     df = pd.DataFrame({"peak": [14.964876, 14.964876 * (1 + rel), 14.983845, 13.08],
                        "energy": [1.909661, 1.909661 * (1 - rel), 1.909659, 2.06]})
     np.testing.assert_array_equal(non_dominated(df, ["peak", "energy"]), [True, True, False, True])
+    # ties are not transitive: three designs each a tie away from the next must not dominate in a circle
+    t = DOMINANCE_RTOL * 100.0  # one tolerance at values of about 100
+    ring = pd.DataFrame({"x": [100, 100 + 1.1 * t, 100 + 0.5 * t], "y": [100 + 0.5 * t, 100, 100 + 1.1 * t],
+                         "z": [100 + 1.1 * t, 100 + 0.5 * t, 100]})
+    assert non_dominated(ring, ["x", "y", "z"]).all()
     # beyond the tolerance the comparison is exact again
     df.loc[1, "peak"] = 14.964876 * (1 + 10 * DOMINANCE_RTOL)
     np.testing.assert_array_equal(non_dominated(df, ["peak", "energy"]), [True, False, False, True])

@@ -235,7 +235,6 @@ class CodesignProblem:
         self.base_drives = tuple(dataclasses.replace(d, spring=None) if d.joint in self.sprung else d
                                  for d in self.drives)
         self.coef = drive_coefficients(tree, self.base_drives, self.q, qs, qss, self.forces)
-        self.qs = qs
         # values of the _codesign_opti parameters; the duration and rate bounds are set per solve
         self._values = {"d_max": self.max_deflection}
         for jd, (d, col) in enumerate(zip(self.base_drives, self.idx)):

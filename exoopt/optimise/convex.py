@@ -249,9 +249,9 @@ class SpringProblem:
 
     Notes
     -----
-    The dataclass is frozen; it memoises its solver data and the Ipopt
-    problems of :mod:`exoopt.optimise.nlp` in a private dict, which does not
-    take part in comparisons.
+    The dataclass is frozen; it memoises its solver data (and a token that
+    tells the shared compiled problems whose data they hold) in a private
+    dict, which does not take part in comparisons.
     """
 
     cases: tuple
@@ -780,7 +780,9 @@ def binding_duals(duals: Mapping, objective_value: float, samples: Mapping) -> d
                 out[name] = float(dual[0])
             continue
         index = samples.get(name, np.arange(dual.size))
-        for row in np.flatnonzero(np.abs(dual) > threshold):  # repeated samples: their sum
-            key = f"{name}[{index[row]}]"
-            out[key] = out.get(key, 0.0) + float(dual[row])
+        # a sample repeated in the rows (padding) has the sum of their multipliers
+        per_sample = np.bincount(np.searchsorted(np.unique(index), index), weights=dual)
+        for sample, value in zip(np.unique(index), per_sample):
+            if abs(value) > threshold:
+                out[f"{name}[{sample}]"] = float(value)
     return out

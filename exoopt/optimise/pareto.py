@@ -145,7 +145,9 @@ def non_dominated(df: pd.DataFrame, objective_columns: Sequence[str]) -> np.ndar
     objective and better in at least one, where differences within
     :data:`DOMINANCE_RTOL` of the larger magnitude count as equal: a design
     that solver noise alone makes better or worse neither dominates nor is
-    dominated.  Rows with a NaN objective are never on the front and never
+    dominated.  A dominating row also has the smaller sum of objectives
+    scaled by their largest magnitudes, which keeps ties from dominating in a
+    circle.  Rows with a NaN objective are never on the front and never
     dominate.
 
     Parameters
@@ -160,11 +162,17 @@ def non_dominated(df: pd.DataFrame, objective_columns: Sequence[str]) -> np.ndar
     """
     values = _objective_values(df, objective_columns)
     valid = ~np.isnan(values).any(axis=1)
-    a, b = values[valid][:, None, :], values[valid][None, :, :]
+    v = values[valid]
+    a, b = v[:, None, :], v[None, :, :]
     tol = DOMINANCE_RTOL * np.maximum(np.abs(a), np.abs(b))
     no_worse = (a <= b + tol).all(axis=2)  # [a, b]: a no worse than b anywhere
     better = (a < b - tol).any(axis=2)
-    dominated = (no_worse & better).any(axis=0)
+    # ties within the tolerance are not transitive: with three or more objectives, designs could
+    # dominate each other in a circle and empty the front; a dominating design must also have the
+    # smaller sum of scaled objectives, an order without circles
+    scale = np.abs(v).max(axis=0) if len(v) else np.ones(v.shape[1])
+    total = (v / np.where(scale > 0, scale, 1.0)).sum(axis=1)
+    dominated = (no_worse & better & (total[:, None] < total[None, :])).any(axis=0)
     mask = np.zeros(len(df), dtype=bool)
     mask[np.flatnonzero(valid)[~dominated]] = True
     return mask

@@ -360,11 +360,10 @@ class TimingProblem:
         if not 0 < lo <= hi:
             raise ValueError(f"duration_bounds must satisfy 0 < lower <= upper, got {duration_bounds}")
         self.tree, self.family, self.drives = tree, family, tuple(drives)
-        self.idx = _check_drives(tree, self.drives)
+        _check_drives(tree, self.drives)  # raises on a drive at no joint of the tree
         self.forces, self.recuperation = tuple(forces), bool(recuperation)
         self._where, self._force_values = _force_parameters(self.forces)
         self.u = np.linspace(0.0, 1.0, int(n_samples))
-        self.w_u = quadrature_weights(self.u)
         self._data = family.data(self.u)
         self.duration_bounds = (lo, hi)
 

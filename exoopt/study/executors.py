@@ -195,12 +195,21 @@ class _DaskRun:
         if not overdue:
             return
         now = time.monotonic()
-        info = self.client.scheduler_info()["workers"]
-        # a case whose worker has died since it started is not running: Dask runs it again, timed anew
-        self.lapsed.update(start for start in overdue.values() if start[1] not in info)
-        overdue = {f: start for f, start in overdue.items() if start not in self.lapsed}
+        # every worker: scheduler_info() lists only five on some Dask versions
+        info = self.client.run_on_scheduler(
+            lambda dask_scheduler: {a: {"id": ws.server_id, "nanny": ws.nanny}
+                                    for a, ws in dask_scheduler.workers.items()})
+        # a case whose worker has died (or been restarted on the same address) since it started is not
+        # running: Dask runs it again, timed anew
+        self.lapsed.update(start for start in overdue.values()
+                           if start[1] not in info or info[start[1]]["id"] != start[2])
+        # ... and one that finished meanwhile is not overdue
+        overdue = {f: start for f, start in overdue.items() if start not in self.lapsed and not f.done()}
         if not overdue:
             return
+        # collect finished results first: a restart loses those still held by the worker
+        for f in [f for f in self.futures if f.done() and f not in overdue]:
+            yield from self._collect(f)
         self.client.cancel(list(overdue))
         notes = self._restart({address: worker_id for _, address, worker_id in overdue.values()}, info)
         for f, (t0, address, _) in overdue.items():
@@ -219,7 +228,7 @@ class _DaskRun:
         workers : dict
             Address -> worker id of the workers running the cases to stop.
         info : dict
-            ``Client.scheduler_info()["workers"]``.
+            Address -> ``{"id": worker id, "nanny": nanny address or None}`` of every worker.
 
         Returns
         -------

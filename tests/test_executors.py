@@ -106,6 +106,23 @@ def test_timeout_is_recorded_with_its_reason(tmp_path):
     assert "time limit of 0.2 s" in out.record["summary"]["reason"]
 
 
+class Rewrapper:
+    """Stands in for a case config; like a solver library it turns the CaseTimeout into its own error."""
+
+    @property
+    def task(self):
+        try:
+            time.sleep(5)
+        except Exception as e:  # noqa: BLE001
+            raise RuntimeError("solver interrupted") from e
+
+
+def test_a_timeout_a_library_turned_into_its_own_error_is_still_a_timeout(tmp_path):
+    out = execute_case(_job(tmp_path, Rewrapper(), timeout=0.2))
+    assert out.record["summary"]["status"] == "timeout"
+    assert out.record["summary"]["reason"] == "case exceeded its time limit of 0.2 s"
+
+
 class WorkerKiller:
     """Stands in for a case config; reading its task kills the worker process (like a segfault)."""
 

@@ -57,24 +57,30 @@ class Outcome:
 
 @contextmanager
 def _time_limit(seconds: float | None):
-    """Raise CaseTimeout after ``seconds`` [s] of the case.
+    """Raise CaseTimeout after ``seconds`` [s] of the case, and every 0.1 s after that.
 
     Enforced by ``SIGALRM``, which only a process's main thread receives: the
     serial and process-pool executors. In any other thread (Dask workers run
     cases in threads) this does nothing; the Dask executor enforces the limit
     from the client instead (:func:`~exoopt.study.executors.run_dask`).
+
+    Yields a one-item list that turns True when the limit fired: a library may
+    catch the CaseTimeout and raise its own error or return (hence the
+    repeats), and the case is a timeout all the same.
     """
+    fired = [False]
     if not seconds or threading.current_thread() is not threading.main_thread():
-        yield
+        yield fired
         return
 
     def _raise(signum, frame):
+        fired[0] = True
         raise CaseTimeout(f"case exceeded its time limit of {seconds:g} s")
 
     old = signal.signal(signal.SIGALRM, _raise)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    signal.setitimer(signal.ITIMER_REAL, seconds, 0.1)
     try:
-        yield
+        yield fired
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
@@ -101,17 +107,20 @@ def execute_case(job: Job) -> Outcome:
     marker.parent.mkdir(parents=True, exist_ok=True)
     marker.write_text(str(os.getpid()))
     t0 = time.perf_counter()
+    timed_out = f"case exceeded its time limit of {job.timeout:g} s" if job.timeout else ""
     try:
-        with _time_limit(job.timeout):
+        with _time_limit(job.timeout) as fired:
             result = TASKS[job.case.task.kind][1](job.case)
-    except CaseTimeout as e:
-        return failed_outcome(job, "timeout", str(e), time.perf_counter() - t0)
     except Exception as e:  # noqa: BLE001 - a failing case is data, not a crash
+        if fired[0]:  # the CaseTimeout itself, or what a library made of it
+            return failed_outcome(job, "timeout", timed_out, time.perf_counter() - t0)
         last = traceback.extract_tb(e.__traceback__)[-1]
         reason = f"{type(e).__name__}: {e} (at {Path(last.filename).name}:{last.lineno})"
         return failed_outcome(job, "failed", reason, time.perf_counter() - t0)
     finally:
         marker.unlink(missing_ok=True)
+    if fired[0]:  # a library swallowed every CaseTimeout: its result is not to be trusted
+        return failed_outcome(job, "timeout", timed_out, time.perf_counter() - t0)
     short = _short(job.values)
     summary = {"case_id": job.case_id, **short, "status": "ok", "reason": "", **result.summary,
                "wall_time_s": time.perf_counter() - t0}

@@ -193,11 +193,7 @@ def _compiled(problem: SpringProblem, objective: str, eps_keys: tuple, fixed_rat
     if compiled.owner[0] is token:
         return compiled
     opti, p = compiled.opti, compiled.params
-    phi_min, phi_max = problem.phi_range
-    scalars = {"k_min": problem.k_bounds[0], "k_max": problem.k_bounds[1], "phi_min": phi_min,
-               "phi_max": phi_max, "max_deflection": problem.max_deflection,
-               "max_spring_torque": problem.max_spring_torque}
-    for name, value in scalars.items():
+    for name, value in problem._scalars().items():  # those this structure has
         if name in p:
             opti.set_value(p[name], value)
     for i, (case, (up, lo)) in enumerate(zip(problem.cases, rows)):

@@ -39,7 +39,7 @@ from exoopt.metrics import quadrature_weights
 from exoopt.optimise import status as st
 from exoopt.optimise.drives import Drive, _check_drives, drive_coefficients, motion_metrics
 from exoopt.optimise.reuse import reuse
-from exoopt.optimise.timing import _graph_drive, flag_pareto, scaled_path
+from exoopt.optimise.timing import _graph_drive, flag_pareto, phase_grid_checks, scaled_path
 from exoopt.optimise.topp import FunctionPath
 
 __all__ = ["CODESIGN_OBJECTIVES", "CodesignDesign", "CodesignProblem", "codesign_front", "spring_gain"]
@@ -202,11 +202,7 @@ class CodesignProblem:
                  max_deflection: float = 0.7, recuperation: bool = False):
         if tuple(path.names) != tree.names:
             raise ValueError(f"path columns {tuple(path.names)} must be the tree coordinates {tree.names}")
-        if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 3:
-            raise ValueError(f"n_samples must be an integer >= 3, got {n_samples!r}")
-        lo, hi = (float(v) for v in duration_bounds)
-        if not 0 < lo <= hi:
-            raise ValueError(f"duration_bounds must satisfy 0 < lower <= upper, got {duration_bounds}")
+        lo, hi = phase_grid_checks(n_samples, duration_bounds)
         if not (max_deflection > 0 and math.isfinite(max_deflection)):
             raise ValueError(f"max_deflection must be finite and > 0 rad, got {max_deflection!r}")
         self.tree, self.path, self.drives = tree, path, tuple(drives)

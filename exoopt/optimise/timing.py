@@ -312,6 +312,27 @@ def _timing_nlp(tree: PlanarTree, family: MotionFamily, drives: tuple, where: tu
     return _TimingNLP(solver, tuple(x_blocks), tuple(g_blocks), n_theta, z is not None)
 
 
+def phase_grid_checks(n_samples, duration_bounds) -> tuple[float, float]:
+    """Check a phase sample count (integer >= 3) and duration bounds [s] (0 < lower <= upper).
+
+    Returns
+    -------
+    (float, float)
+        The duration bounds [s].
+
+    Raises
+    ------
+    ValueError
+        Naming the argument and what was expected.
+    """
+    if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 3:
+        raise ValueError(f"n_samples must be an integer >= 3, got {n_samples!r}")
+    lo, hi = (float(v) for v in duration_bounds)
+    if not 0 < lo <= hi:
+        raise ValueError(f"duration_bounds must satisfy 0 < lower <= upper, got {duration_bounds}")
+    return lo, hi
+
+
 class TimingProblem:
     """Duration and shape of a motion family optimised against drive objectives (CasADi + Ipopt).
 
@@ -354,11 +375,7 @@ class TimingProblem:
                  duration_bounds: tuple[float, float] = (0.2, 10.0), recuperation: bool = False):
         if family.names != tree.names:
             raise ValueError(f"family columns {family.names} must be the tree coordinates {tree.names}")
-        if isinstance(n_samples, bool) or int(n_samples) != n_samples or n_samples < 3:
-            raise ValueError(f"n_samples must be an integer >= 3, got {n_samples!r}")
-        lo, hi = (float(v) for v in duration_bounds)
-        if not 0 < lo <= hi:
-            raise ValueError(f"duration_bounds must satisfy 0 < lower <= upper, got {duration_bounds}")
+        lo, hi = phase_grid_checks(n_samples, duration_bounds)
         self.tree, self.family, self.drives = tree, family, tuple(drives)
         _check_drives(tree, self.drives)  # raises on a drive at no joint of the tree
         self.forces, self.recuperation = tuple(forces), bool(recuperation)

@@ -61,6 +61,15 @@ def _with_profile(results: Results, case_ids: list[str]) -> list[str]:
     return [c for c in case_ids if c in results.profiles]
 
 
+def _profile_groups(results: Results):
+    """Per group of cases (by spring mode) that has profiles: label, slug, those cases and a new figure, axes."""
+    for label, slug, cids in groups(results, (MODE,)):
+        cids = _with_profile(results, cids)
+        if cids:
+            fig = new_figure()
+            yield label, slug, cids, fig, fig.add_subplot()
+
+
 # ---------------------------------------------------------------- Pareto fronts
 
 def _successful(designs: pd.DataFrame) -> pd.DataFrame:
@@ -165,12 +174,7 @@ def pareto_fronts(results: Results) -> list[Plot]:
 def _over_cycle(results: Results, column: str, ylabel: str, what: str, name: str) -> list[Plot]:
     """``<column>_rigid`` and ``<column>_spring`` of every case of a group over the gait cycle."""
     plots = []
-    for label, slug, cids in groups(results, (MODE,)):
-        cids = _with_profile(results, cids)
-        if not cids:
-            continue
-        fig = new_figure()
-        ax = fig.add_subplot()
+    for label, slug, cids, fig, ax in _profile_groups(results):
         rigid = results.profiles[cids[0]][f"{column}_rigid"]
         u = unit(f"{column}_rigid")
         ax.plot(_cycle(results, cids[0]), rigid, c="k", label=f"rigid drive (peak {rigid.abs().max():.1f} {u})")
@@ -207,12 +211,7 @@ def power_over_cycle(results: Results) -> list[Plot]:
 def torque_angle(results: Results) -> list[Plot]:
     """Torque-angle characteristic with the spring lines, per group (seed 001 Fig. 16)."""
     plots = []
-    for label, slug, cids in groups(results, (MODE,)):
-        cids = _with_profile(results, cids)
-        if not cids:
-            continue
-        fig = new_figure()
-        ax = fig.add_subplot()
+    for label, slug, cids, fig, ax in _profile_groups(results):
         p = results.profiles[cids[0]]
         ax.plot(p["phi"], p["tau_joint"], c="k", label="joint torque τ_joint (rigid drive)")
         for cid in cids:
